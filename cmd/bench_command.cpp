@@ -191,6 +191,9 @@ int bench_render(const ParsedArgs& args) {
     std::printf("  fixed spp, same error   %8.2f s, %8.1f CPU s  (%d spp; %g-quantile pixel error %.4f)\n",
                 b.fixed_seconds, b.fixed_cpu_seconds, b.fixed_spp, b.quantile, b.q_error_fixed);
     std::printf("  ratio fixed/adaptive    %8.2f wall, %.2f CPU  (goal >= 2)\n", b.ratio, b.cpu_ratio);
+    std::printf("  (an oracle giving each pixel the samples for the fixed frame's error needs %.1f spp on average;\n"
+                "  pixels over twice that error in the adaptive frame: %.2f %%, %.2f %% of them below the cap)\n",
+                b.oracle_mean_spp, 100 * b.frac_over2, 100 * b.frac_over2_uncapped);
     for (const auto& q : b.other_quantiles)
       std::printf("  (at the %g quantile: adaptive pixel error %.4f, fixed needs %d spp, about %.1fx the adaptive time)\n", q.q,
                   q.error_adaptive, q.fixed_spp,

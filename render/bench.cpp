@@ -199,6 +199,21 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   const double q_s2 = quantile(s2, b.quantile);
   b.fixed_spp = std::clamp(static_cast<int>(std::ceil(q_s2 / (b.q_error_adaptive * b.q_error_adaptive))), 1, 1 << 20);
   b.q_error_fixed = std::sqrt(q_s2 / b.fixed_spp);
+  {
+    const double e2 = b.q_error_fixed * b.q_error_fixed;
+    double sum = 0;
+    size_t over = 0, over_uncapped = 0;
+    for (size_t i = 0; i < s2.size(); ++i) {
+      sum += std::clamp(s2[i] / e2, static_cast<double>(adaptive.min_spp), static_cast<double>(adaptive.spp));
+      if (e2a[i] > 4.0 * e2) {
+        ++over;
+        if (spp[i] < static_cast<float>(adaptive.spp)) ++over_uncapped;
+      }
+    }
+    b.oracle_mean_spp = sum / npix;
+    b.frac_over2 = static_cast<double>(over) / npix;
+    b.frac_over2_uncapped = static_cast<double>(over_uncapped) / npix;
+  }
   for (double q : {0.9, 0.999}) {
     const double ea = quantile(e2a, q);
     b.other_quantiles.push_back({q, std::sqrt(ea), static_cast<int>(std::ceil(quantile(s2, q) / ea))});

@@ -58,6 +58,12 @@ struct FinalBench {
   double rel_mse_adaptive_model = 0;           // mean(s2 / n), the model's prediction
   int fixed_spp_mean = 0;                      // equal mean relative squared error
   double fixed_seconds_mean = 0, ratio_mean = 0;  // its time scaled from F's, and the ratio
+  // Context for the ratio: the mean count an oracle would need for every pixel to reach the
+  // fixed frame's q-quantile error (s2_i / e^2, within min_spp .. spp), and the fraction of pixels
+  // whose adaptive error s2_i / n_i is above that error by more than 2x, with how many of them
+  // stopped below the cap (stopped early on their own variance estimate).
+  double oracle_mean_spp = 0;
+  double frac_over2 = 0, frac_over2_uncapped = 0;
   double fixed_build_seconds = 0;
   double pilot_seconds = 0;
 };

@@ -75,17 +75,14 @@ struct PixelAccum {
 // error, so near-black pixels are not sampled to a relative precision no one can see.
 constexpr float kBlackLevel = 0.02f;
 
-struct PixelError {
-  float std_error = 0.f, level = 0.f;  // of the mean, mean over channels; max(mean_c I_c, black)
-};
-
-PixelError pixel_error(const PixelAccum& a) {
+// The squared relative standard error of the pixel's mean: mean_c s_c^2 / n / level^2, with
+// level = max(mean_c I_c, black level).
+float pixel_rel_error2(const PixelAccum& a) {
   const double n = a.n;
   const glm::dvec3 mean = glm::dvec3(a.sum.beauty) / n;
   const glm::dvec3 var = glm::max((a.sum_sq - n * mean * mean) / (n - 1.0), glm::dvec3(0.0));
-  const glm::vec3 m(mean);
-  return {static_cast<float>(std::sqrt((var.x + var.y + var.z) / 3.0 / n)),
-          std::max((m.x + m.y + m.z) / 3.f, kBlackLevel)};
+  const double level = std::max((mean.x + mean.y + mean.z) / 3.0, static_cast<double>(kBlackLevel));
+  return static_cast<float>((var.x + var.y + var.z) / 3.0 / n / (level * level));
 }
 
 }  // namespace
@@ -148,13 +145,13 @@ Image render_frame(const Scene& scene, const RenderSettings& settings,
       _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
       _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
       std::vector<PixelAccum> acc;
-      std::vector<PixelError> err;
+      std::vector<float> err;
       for (int tile = r.begin(); tile != r.end(); ++tile) {
         const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
         const int x1 = std::min(x0 + kTile, settings.width), y1 = std::min(y0 + kTile, settings.height);
         const int tw = x1 - x0, th = y1 - y0;
         acc.assign(static_cast<size_t>(tw * th), PixelAccum{});
-        err.assign(acc.size(), PixelError{});
+        err.assign(acc.size(), 0.f);
         std::uint64_t rays = 0, samples = 0;
         // Samples [a.n, to) of pixel (x, y), in index order.
         auto take = [&](PixelAccum& a, int x, int y, int to) {
@@ -196,19 +193,21 @@ Image render_frame(const Scene& scene, const RenderSettings& settings,
           for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) take(acc[static_cast<size_t>((y - y0) * tw + x - x0)], x, y, n);
           for (;;) {
-            for (size_t i = 0; i < acc.size(); ++i) err[i] = pixel_error(acc[i]);
+            for (size_t i = 0; i < acc.size(); ++i) err[i] = pixel_rel_error2(acc[i]);
+            const float t2 = settings.noise_threshold * settings.noise_threshold;
             bool any = false;
             for (int ty = 0; ty < th; ++ty)
               for (int tx = 0; tx < tw; ++tx) {
                 PixelAccum& a = acc[static_cast<size_t>(ty * tw + tx)];
                 if (!a.active) continue;
-                float d = 0.f, l = 0.f;
+                // Mean squared relative error over the 3x3 window (each pixel relative to its
+                // own level, so a dark pixel beside bright ones is judged on its own terms).
+                float e2 = 0.f;
+                int cells = 0;
                 for (int wy = std::max(0, ty - 1); wy <= std::min(th - 1, ty + 1); ++wy)
-                  for (int wx = std::max(0, tx - 1); wx <= std::min(tw - 1, tx + 1); ++wx) {
-                    d += err[static_cast<size_t>(wy * tw + wx)].std_error;
-                    l += err[static_cast<size_t>(wy * tw + wx)].level;
-                  }
-                if (d < settings.noise_threshold * l || a.n >= settings.spp) a.active = false;
+                  for (int wx = std::max(0, tx - 1); wx <= std::min(tw - 1, tx + 1); ++wx, ++cells)
+                    e2 += err[static_cast<size_t>(wy * tw + wx)];
+                if (e2 < t2 * static_cast<float>(cells) || a.n >= settings.spp) a.active = false;
                 any = any || a.active;
               }
             if (!any) break;

@@ -9,14 +9,16 @@
 // min_spp samples, then rounds of further samples (a quarter more, at least 8) go to the pixels
 // not yet converged. A pixel has converged when the relative standard error of its mean,
 // estimated from its own samples' variance and pooled over its 3x3 neighbourhood inside the
-// tile, is below the threshold:  sum_w sqrt(mean_c s_c^2 / n) / sum_w max(mean_c I, 0.02), with
-// s_c^2 the unbiased sample variance of the pixel's n samples in channel c (the textbook
-// standard error of a Monte Carlo mean, as in Mitchell 1987, "Generating Antialiased Images at
-// Low Sampling Densities", used per pixel). It replaces the two-half-buffer difference of
+// tile as a mean of squares, is below the threshold:  mean_w (mean_c s_c^2 / n / level^2) < T^2,
+// level = max(mean_c I, 0.02), with s_c^2 the unbiased sample variance of the pixel's n samples
+// in channel c (the textbook standard error of a Monte Carlo mean, as in Mitchell 1987,
+// "Generating Antialiased Images at Low Sampling Densities", used per pixel). Each pixel of the
+// window counts relative to its own level: an earlier ratio of sums (sum_w error / sum_w level)
+// let a dark pixel beside bright ones (the skin at the silhouette against the dome) stop with a
+// relative error many times T. It replaces the two-half-buffer difference of
 // Cycles' adaptive sampler (after Dammertz et al. 2009), which has one degree of freedom per
 // channel: its noisy decisions left neighbouring pixels with very different counts and stopped
-// lucky pixels early (mien bench render --final: fixed spp at equal 0.99-quantile pixel error
-// went from 0.64x to 0.93x the adaptive time at 128x72). Pixels darker than 0.02 count as 0.02. The cap is `spp`.
+// lucky pixels early. Pixels darker than 0.02 count as 0.02. The cap is `spp`.
 // Decisions use only the tile's own samples, so adaptive frames stay bit-identical at any
 // thread count.
 //

@@ -79,6 +79,36 @@ struct Stencils {
     for (int k = 0; k < n; ++k) acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(w[k]), _mm_loadu_ps(&src[idx[k]].x)));
     return acc;
   }
+  // Four consecutive stencils r .. r+3 at once, written to out[0..3]: each with its own
+  // accumulator and exactly eval4()'s multiplies and adds in eval4()'s order (bit-identical), but
+  // interleaved, so the four add chains overlap instead of each waiting on the adder's latency.
+  void eval4x4(int r, const glm::vec4* src, __m128* out) const {
+    const int* n = sizes.data() + r;
+    const int m = std::min(std::min(n[0], n[1]), std::min(n[2], n[3]));
+    const int* i0 = indices.data() + offsets[r];
+    const int* i1 = indices.data() + offsets[r + 1];
+    const int* i2 = indices.data() + offsets[r + 2];
+    const int* i3 = indices.data() + offsets[r + 3];
+    const float* w0 = weights.data() + offsets[r];
+    const float* w1 = weights.data() + offsets[r + 1];
+    const float* w2 = weights.data() + offsets[r + 2];
+    const float* w3 = weights.data() + offsets[r + 3];
+    __m128 a0 = _mm_setzero_ps(), a1 = _mm_setzero_ps(), a2 = _mm_setzero_ps(), a3 = _mm_setzero_ps();
+    for (int k = 0; k < m; ++k) {
+      a0 = _mm_add_ps(a0, _mm_mul_ps(_mm_set1_ps(w0[k]), _mm_loadu_ps(&src[i0[k]].x)));
+      a1 = _mm_add_ps(a1, _mm_mul_ps(_mm_set1_ps(w1[k]), _mm_loadu_ps(&src[i1[k]].x)));
+      a2 = _mm_add_ps(a2, _mm_mul_ps(_mm_set1_ps(w2[k]), _mm_loadu_ps(&src[i2[k]].x)));
+      a3 = _mm_add_ps(a3, _mm_mul_ps(_mm_set1_ps(w3[k]), _mm_loadu_ps(&src[i3[k]].x)));
+    }
+    for (int k = m; k < n[0]; ++k) a0 = _mm_add_ps(a0, _mm_mul_ps(_mm_set1_ps(w0[k]), _mm_loadu_ps(&src[i0[k]].x)));
+    for (int k = m; k < n[1]; ++k) a1 = _mm_add_ps(a1, _mm_mul_ps(_mm_set1_ps(w1[k]), _mm_loadu_ps(&src[i1[k]].x)));
+    for (int k = m; k < n[2]; ++k) a2 = _mm_add_ps(a2, _mm_mul_ps(_mm_set1_ps(w2[k]), _mm_loadu_ps(&src[i2[k]].x)));
+    for (int k = m; k < n[3]; ++k) a3 = _mm_add_ps(a3, _mm_mul_ps(_mm_set1_ps(w3[k]), _mm_loadu_ps(&src[i3[k]].x)));
+    out[0] = a0;
+    out[1] = a1;
+    out[2] = a2;
+    out[3] = a3;
+  }
   float eval(int r, const float* src) const {
     const int o = offsets[r], n = sizes[r];
     float v = 0.f;
@@ -214,11 +244,22 @@ struct Subdivider::Impl {
       cage4[i] = glm::vec4(cage_points[i], depth ? depth[i] : 0.f);
     const glm::vec4* src = cage4.data();
     for_chunks(n_refined, 2048, [&](int b, int e) {
-      alignas(16) float v[4];
-      for (int r = b; r < e; ++r) {
-        _mm_store_ps(v, smooth.eval4(r, src));
-        dst[r] = glm::vec3(v[0], v[1], v[2]);
-        if (dst_depth) dst_depth[r] = v[3];
+      alignas(16) float v[4][4];
+      __m128 acc[4];
+      int r = b;
+      for (; r + 4 <= e; r += 4) {
+        smooth.eval4x4(r, src, acc);
+        for (int j = 0; j < 4; ++j) {
+          _mm_store_ps(v[j], acc[j]);
+          dst[r + j] = glm::vec3(v[j][0], v[j][1], v[j][2]);
+        }
+        if (dst_depth)
+          for (int j = 0; j < 4; ++j) dst_depth[r + j] = v[j][3];
+      }
+      for (; r < e; ++r) {
+        _mm_store_ps(v[0], smooth.eval4(r, src));
+        dst[r] = glm::vec3(v[0][0], v[0][1], v[0][2]);
+        if (dst_depth) dst_depth[r] = v[0][3];
       }
     });
     if (!any_active) return;
