@@ -62,6 +62,12 @@ DisplacementStats displace_fine_lines(surface::RefinedMesh& m, const FineLines& 
     }
     if (!any) break;
     patch.resize(m.P.size(), 0);
+    // Vertices of the triangles to split: only an edge between two of them can have a midpoint,
+    // so a triangle with fewer than two skips the hash lookups (the same result, far fewer probes).
+    std::vector<char> on_split(m.P.size(), 0);
+    for (size_t t = 0; t < nt; ++t)
+      if (split[t])
+        for (int k = 0; k < 3; ++k) on_split[m.indices[t * 3 + k]] = 1;
     std::unordered_map<std::uint64_t, std::uint32_t> mid;
     mid.reserve(any * 3);
     for (size_t t = 0; t < nt; ++t)
@@ -86,11 +92,16 @@ DisplacementStats displace_fine_lines(surface::RefinedMesh& m, const FineLines& 
       std::uint32_t e[3];
       bool has[3];
       int n = 0;
-      for (int k = 0; k < 3; ++k) {
-        const auto it = mid.find(edge_key(v[k], v[(k + 1) % 3]));
-        has[k] = it != mid.end();
-        e[k] = has[k] ? it->second : 0u;
-        n += has[k];
+      if (on_split[v[0]] + on_split[v[1]] + on_split[v[2]] < 2) {
+        has[0] = has[1] = has[2] = false;
+        e[0] = e[1] = e[2] = 0u;
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          const auto it = mid.find(edge_key(v[k], v[(k + 1) % 3]));
+          has[k] = it != mid.end();
+          e[k] = has[k] ? it->second : 0u;
+          n += has[k];
+        }
       }
       if (n == 0) {
         emit(v[0], v[1], v[2], p);
