@@ -43,7 +43,7 @@ SoftTissueAgeing SoftTissueAgeing::parse(std::string_view text, const std::strin
     // NAME LANDMARK ox oy oz rx ry rz ONLY MODE dx dy dz onset rate max source TEXT
     constexpr size_t kFields = 17;
     if (f.size() != kFields || f.back().first != "source")
-      throw InputError(file, line, "expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT", f.front().second);
+      throw InputError(file, line, "expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips|ears move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT", f.front().second);
     if (source.empty()) throw InputError(file, line, "effect '" + f[0].first + "' has no source", f.back().second);
     AgeingEffect e;
     e.name = f[0].first;
@@ -58,7 +58,8 @@ SoftTissueAgeing SoftTissueAgeing::parse(std::string_view text, const std::strin
     if (only == "any") e.only = AgeingEffect::Only::Any;
     else if (only == "lips") e.only = AgeingEffect::Only::Lips;
     else if (only == "notlips") e.only = AgeingEffect::Only::NotLips;
-    else throw InputError(file, line, "unknown vertex set '" + only + "' (any, lips, notlips)", f[8].second);
+    else if (only == "ears") e.only = AgeingEffect::Only::Ears;
+    else throw InputError(file, line, "unknown vertex set '" + only + "' (any, lips, notlips, ears)", f[8].second);
     const std::string& mode = f[9].first;
     if (mode == "move") e.mode = AgeingEffect::Mode::Move;
     else if (mode == "normal") e.mode = AgeingEffect::Mode::Normal;
@@ -92,8 +93,13 @@ SoftTissueAgeing SoftTissueAgeing::load(const std::filesystem::path& path) {
 SoftTissueAgeing SoftTissueAgeing::load_default() { return load(data_file("head/ageing.tsv")); }
 
 std::vector<glm::vec3> ageing_displacements(const surface::HeadModel& head, const SoftTissueAgeing& table, float age) {
-  const surface::ControlMesh& m = head.skin;
+  return ageing_displacements(head, head.skin, table, age);
+}
+
+std::vector<glm::vec3> ageing_displacements(const surface::HeadModel& head, const surface::ControlMesh& m,
+                                            const SoftTissueAgeing& table, float age) {
   const int n = m.vertex_count();
+  const bool ears = &m != &head.skin;  // a soft-tissue part: only the "ears" effects move it
   std::vector<glm::vec3> out(static_cast<size_t>(n), glm::vec3(0.f));
   // Rest vertex normals (area weighted) and the vertices on lip faces.
   std::vector<glm::vec3> normal(static_cast<size_t>(n), glm::vec3(0.f));
@@ -122,10 +128,11 @@ std::vector<glm::vec3> ageing_displacements(const surface::HeadModel& head, cons
     if (e.mirrored()) sides.emplace_back(right_twin(e.landmark), -1.f);
     for (const auto& [lm, sx] : sides) {
       const glm::vec3 mirror{sx, 1.f, 1.f};
-      const glm::vec3 c = m.points[m.landmark(lm)] + e.offset * mirror;
+      const glm::vec3 c = head.skin.points[head.skin.landmark(lm)] + e.offset * mirror;
       for (int v = 0; v < n; ++v) {
         if (e.only == AgeingEffect::Only::Lips && !on_lips[v]) continue;
         if (e.only == AgeingEffect::Only::NotLips && on_lips[v]) continue;
+        if ((e.only == AgeingEffect::Only::Ears) != ears) continue;
         const glm::vec3 p = m.points[v];
         // A mirrored effect acts on its own side only, so the two sides never add up twice.
         if (e.mirrored() && p.x * sx < 0.f) continue;
@@ -146,6 +153,12 @@ std::vector<glm::vec3> ageing_displacements(const surface::HeadModel& head, cons
 }
 
 void age_soft_tissue(surface::HeadModel& head, const SoftTissueAgeing& table) {
+  // The soft-tissue parts first: their regions are placed on the skin's rest landmarks.
+  for (auto& part : head.parts) {
+    if (!part.soft_tissue) continue;
+    const auto d = ageing_displacements(head, part.mesh, table, head.params.age);
+    for (size_t v = 0; v < d.size(); ++v) part.mesh.points[v] += d[v];
+  }
   const auto d = ageing_displacements(head, table, head.params.age);
   for (size_t v = 0; v < d.size(); ++v) head.skin.points[v] += d[v];
 }

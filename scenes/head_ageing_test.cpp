@@ -61,10 +61,10 @@ TEST(SoftTissueAgeing, MalformedRowsNameTheLine) {
   const std::string ok = "a brow_l.outer 0 0 0 10 10 10 any move 0 -1 0 30 0.05 2 source X 2000\n";
   EXPECT_EQ(error_of(ok), "");
   EXPECT_EQ(error_of("# c\n\na brow_l.outer 0 0 0 10 10 10 any move 0 -1 0 30 0.05 2\n"),
-            "a.tsv:3:1: expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT");
+            "a.tsv:3:1: expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips|ears move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT");
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 0 10 any move 0 -1 0 30 0.05 2 source X\n"), "a.tsv:1:25: radius must be positive");
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 some move 0 -1 0 30 0.05 2 source X\n"),
-            "a.tsv:1:31: unknown vertex set 'some' (any, lips, notlips)");
+            "a.tsv:1:31: unknown vertex set 'some' (any, lips, notlips, ears)");
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 any move 0 0 0 30 0.05 2 source X\n"), "a.tsv:1:40: move direction is zero");
   EXPECT_EQ(error_of("a brow_l.outer 0 x 0 10 10 10 any move 0 -1 0 30 0.05 2 source X\n"), "a.tsv:1:18: 'x' is not a number");
   EXPECT_EQ(error_of(ok + ok), "a.tsv:2:1: effect 'a' is defined twice");
@@ -78,15 +78,20 @@ TEST(SoftTissueAgeing, AYoungFaceIsNotMoved) {
 }
 
 // Each effect alone moves the vertex nearest its centre by the tabled amount, in the tabled
-// direction, scaled by the region weight there (the centre lies on the skin: weight > 0.5).
+// direction, scaled by the region weight there (the centre lies on the skin, or on the ear for
+// the ears' effects: weight > 0.5).
 TEST(SoftTissueAgeing, EachEffectMovesItsRegionByTheTabledAmount) {
-  const auto& m = head().skin;
+  const surface::ControlMesh* ear = nullptr;
+  for (const auto& p : head().parts)
+    if (p.mesh.name == "ear_l") ear = &p.mesh;
+  ASSERT_NE(ear, nullptr);
   for (const AgeingEffect& e : table().effects) {
+    const auto& m = e.only == AgeingEffect::Only::Ears ? *ear : head().skin;
     SoftTissueAgeing one;
     one.effects = {e};
     const float age = 85.f;
-    const auto d = ageing_displacements(head(), one, age);
-    const glm::vec3 c = m.points[m.landmark(e.landmark)] + e.offset;
+    const auto d = ageing_displacements(head(), m, one, age);
+    const glm::vec3 c = head().skin.points[head().skin.landmark(e.landmark)] + e.offset;
     int best = 0;
     float best_w = 0.f;
     for (int v = 0; v < m.vertex_count(); ++v) {
@@ -107,8 +112,8 @@ TEST(SoftTissueAgeing, EachEffectMovesItsRegionByTheTabledAmount) {
     } else {
       EXPECT_GT(glm::length(d[best]), 0.f) << e.name;
     }
-    // Mirrored effects move the right side as the left, mirrored.
-    if (e.mirrored()) {
+    // Mirrored effects move the right side as the left, mirrored (on the skin's landmarks).
+    if (e.mirrored() && &m == &head().skin) {
       const std::string twin = e.landmark.substr(0, e.landmark.find("_l")) + "_r" + e.landmark.substr(e.landmark.find("_l") + 2);
       const glm::vec3 dl = d[m.landmark(e.landmark)], dr = d[m.landmark(twin)];
       EXPECT_NEAR(dl.x, -dr.x, 1e-3f) << e.name;
@@ -128,7 +133,6 @@ TEST(SoftTissueAgeing, LandmarksMoveTheRightWayWithAge) {
   EXPECT_LT(move_of(d, "mouth.corner_l").y, -1.5f);                                // corners turn down
   EXPECT_LT(move_of(d, "lip.upper_mid").y, -1.5f);                                 // a longer upper lip
   EXPECT_LT(move_of(d, "lip.upper_mid").z, -1.f);                                  // less projection
-  EXPECT_LT(move_of(d, "ear_l").y, -3.f);                                          // longer ears
   EXPECT_NEAR(glm::length(move_of(d, "eye_l.inner")), 0.f, 0.6f);                  // the canthi stay
   // Thinner vermilion: the upper lip's red part is lower at the top than before.
   float top0 = -1e9f, top1 = -1e9f;
@@ -232,6 +236,37 @@ TEST(SoftTissueAgeing, AgeSoftTissueMovesOnlyThePoints) {
   EXPECT_EQ(h.skin.landmarks, head().skin.landmarks);
   EXPECT_NO_THROW(surface::validate(h.skin));
   EXPECT_LT(h.skin.points[h.skin.landmark("nose.tip")].y, head().skin.points[head().skin.landmark("nose.tip")].y);
+}
+
+}  // namespace
+}  // namespace mien::scenes
+
+namespace mien::scenes {
+namespace {
+
+// The ears are rigid parts (scenes/head_ear.h) that age with the skin: they lengthen, mostly at
+// the lobe, at the tabled rate (Heathcote 1995: +0.22 mm a year in adults).
+TEST(SoftTissueAgeing, EarsLengthenWithAge) {
+  auto ear_length = [](float age) {
+    HeadModel h = head();
+    h.params.age = age;
+    age_soft_tissue(h, table());
+    for (const auto& p : h.parts)
+      if (p.mesh.name == "ear_l") {
+        float y0 = 1e9f, y1 = -1e9f;
+        for (const auto& q : p.mesh.points) y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+        return y1 - y0;
+      }
+    ADD_FAILURE() << "no ear_l part";
+    return 0.f;
+  };
+  const AgeingEffect* e = table().find("ear_lengthens");
+  ASSERT_NE(e, nullptr);
+  const float want = e->amount(85.f) - e->amount(25.f);
+  const float grew = ear_length(85.f) - ear_length(25.f);
+  std::printf("ear length 25 -> 85: +%.1f mm (the table moves its region by %.1f mm)\n", grew, want);
+  EXPECT_GT(grew, 0.6f * want);
+  EXPECT_LT(grew, 1.2f * want);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "core/files.h"
 #include "core/math.h"
+#include "scenes/head_ear.h"
 #include "scenes/head_parts.h"
 #include "scenes/head_shape.h"
 
@@ -519,8 +520,10 @@ surface::HeadModel Builder::build(const surface::HeadParams& params) {
     lm["jaw.angle" + s] = nearest_vertex([&](const glm::vec3& p) { return p.x * side > 0.f; }, [&](const glm::vec3& p) {
       return glm::length(p - glm::vec3(side * L.jaw_half_width, L.y_stomion - 22.f, 10.f));
     });
-    lm["ear" + s] = nearest_vertex([&](const glm::vec3& p) { return p.x * side > 0.f && p.y > -20.f && p.y < 5.f; },
-                                   [&](const glm::vec3& p) { return -std::fabs(p.x); });
+    // The side of the head under the auricle's centre (the ear itself is a part: head_ear.h).
+    const glm::vec3 ec = ear_frame(L).centre;
+    lm["ear" + s] = nearest_vertex([&](const glm::vec3& p) { return p.x * side > 50.f; },
+                                   [&](const glm::vec3& p) { return glm::length(glm::vec2(p.y - ec.y, p.z - ec.z)); });
   }
   lm["nose.tip"] = nearest_vertex([&](const glm::vec3& p) { return std::fabs(p.x) < 0.5f && p.y < L.y_nasion - 20.f && p.y > L.y_subnasale; },
                                   [](const glm::vec3& p) { return -p.z; });
@@ -557,6 +560,8 @@ surface::HeadModel Builder::build(const surface::HeadParams& params) {
   head.parts.push_back({make_teeth(L, false), Attachment::Jaw});
   head.parts.push_back({make_tongue(L), Attachment::Jaw});
   head.parts.push_back({make_mouth_cavity(L), Attachment::Skull});
+  head.parts.push_back({make_ear(S, 1.f, "ear_l"), Attachment::Skull, true});
+  head.parts.push_back({make_ear(S, -1.f, "ear_r"), Attachment::Skull, true});
   return head;
 }
 

@@ -98,8 +98,8 @@ TEST(HeadGenerator, LandmarksFollowTheAnthropometry) {
   EXPECT_GT(at(m, "lip.lower_mid").y, at(m, "chin").y);
   for (const auto& p : m.points) EXPECT_LE(p.z, at(m, "nose.tip").z + 1e-3f);
   EXPECT_GT(at(m, "nose.tip").z - at(m, "nose.root").z, 12.f);
-  EXPECT_GT(at(m, "ear_l").x, 70.f);
-  EXPECT_LT(at(m, "ear_r").x, -70.f);
+  EXPECT_GT(at(m, "ear_l").x, 60.f);  // the side of the head under the ear
+  EXPECT_LT(at(m, "ear_r").x, -60.f);
   EXPECT_GT(at(m, "jaw.angle_l").x, 40.f);
   // The lids lie over the eyeball, in front of it.
   const auto& h = default_head();

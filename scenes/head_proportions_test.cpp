@@ -280,7 +280,7 @@ std::vector<glm::vec3> midline_profile() {
 
 struct Landmarks {
   float vertex, menton, trichion, glabella_y, glabella_z, subnasale, opisthocranion_z, eu_half;
-  float ear_top, ear_bottom, ear_front, ear_back;
+  float ear_top, ear_bottom, ear_front, ear_back, ear_length, ear_width, ear_tilt_deg;
 };
 
 const Landmarks& measured() {
@@ -331,27 +331,32 @@ const Landmarks& measured() {
     l.opisthocranion_z = 1e9f;
     for (const auto& p : s.P)
       if (std::fabs(p.x) < 2.f && p.y > l.glabella_y - 40.f) l.opisthocranion_z = std::min(l.opisthocranion_z, p.z);
-    // Ears: seen from the side, the auricle is the skin standing more than 4 mm out from the
-    // side of the head, where the side of the head is the widest the skin gets 30-50 mm in
-    // front of and behind the ear at the same height.
-    const glm::vec3 ear = at("ear_l");
-    std::map<int, float> side;  // 1 mm bands of y -> half-width beside the ear
-    for (const auto& p : s.P) {
-      const float dz = std::fabs(p.z - ear.z);
-      if (p.x > 0.f && dz > 30.f && dz < 50.f) {
-        float& w = side[static_cast<int>(std::floor(p.y))];
-        w = std::max(w, p.x);
+    // Ears: the auricle (the rigid part ear_l, refined like the skin), measured along its own
+    // long axis (the principal axis of its points seen from the side) and across it, as the
+    // morphological ear length (superaurale-subaurale) and width are.
+    {
+      const RefinedMesh e = refine(part("ear_l"));
+      glm::vec2 mean_yz(0.f);
+      for (const auto& p : e.P) mean_yz += glm::vec2(p.y, p.z);
+      mean_yz /= static_cast<float>(e.P.size());
+      float syy = 0.f, syz = 0.f, szz = 0.f;
+      for (const auto& p : e.P) {
+        const glm::vec2 d = glm::vec2(p.y, p.z) - mean_yz;
+        syy += d.x * d.x, syz += d.x * d.y, szz += d.y * d.y;
       }
-    }
-    l.ear_top = -1e9f, l.ear_bottom = 1e9f, l.ear_front = -1e9f, l.ear_back = 1e9f;
-    for (const auto& p : s.P) {
-      if (p.x <= 0.f || std::fabs(p.z - ear.z) > 30.f || std::fabs(p.y - ear.y) > 50.f) continue;
-      const auto it = side.find(static_cast<int>(std::floor(p.y)));
-      if (it == side.end() || p.x < it->second + 4.f) continue;
-      l.ear_top = std::max(l.ear_top, p.y);
-      l.ear_bottom = std::min(l.ear_bottom, p.y);
-      l.ear_front = std::max(l.ear_front, p.z);
-      l.ear_back = std::min(l.ear_back, p.z);
+      const float angle = 0.5f * std::atan2(2.f * syz, syy - szz);  // of the long axis from +y toward +z
+      const glm::vec2 along{std::cos(angle), std::sin(angle)}, across{-along.y, along.x};
+      float a0 = 1e9f, a1 = -1e9f, c0 = 1e9f, c1 = -1e9f;
+      l.ear_top = -1e9f, l.ear_bottom = 1e9f, l.ear_front = -1e9f, l.ear_back = 1e9f;
+      for (const auto& p : e.P) {
+        const glm::vec2 d = glm::vec2(p.y, p.z) - mean_yz;
+        a0 = std::min(a0, glm::dot(d, along)), a1 = std::max(a1, glm::dot(d, along));
+        c0 = std::min(c0, glm::dot(d, across)), c1 = std::max(c1, glm::dot(d, across));
+        l.ear_top = std::max(l.ear_top, p.y), l.ear_bottom = std::min(l.ear_bottom, p.y);
+        l.ear_front = std::max(l.ear_front, p.z), l.ear_back = std::min(l.ear_back, p.z);
+      }
+      l.ear_length = a1 - a0, l.ear_width = c1 - c0;
+      l.ear_tilt_deg = -angle * 180.f / 3.14159265f;
     }
     // Head breadth (eu-eu): the widest the cranium gets above the ears.
     l.eu_half = 0.f;
@@ -360,8 +365,8 @@ const Landmarks& measured() {
     std::printf("head: vertex-menton %.1f, glabella-opisthocranion %.1f, eu-eu %.1f mm; thirds tr-g %.1f, g-sn %.1f, sn-me %.1f mm\n",
                 l.vertex - l.menton, l.glabella_z - l.opisthocranion_z, 2 * l.eu_half, l.trichion - l.glabella_y,
                 l.glabella_y - l.subnasale, l.subnasale - l.menton);
-    std::printf("ear: length %.1f, width %.1f mm, top %.1f mm from the brow line, bottom %.1f mm from the subnasale, front %.1f mm behind the outer canthus\n",
-                l.ear_top - l.ear_bottom, l.ear_front - l.ear_back, l.ear_top - at("brow_l.mid").y, l.ear_bottom - l.subnasale,
+    std::printf("ear: length %.1f, width %.1f mm, leaning back %.0f deg, top %.1f mm from the brow line, bottom %.1f mm from the subnasale, front %.1f mm behind the outer canthus\n",
+                l.ear_length, l.ear_width, l.ear_tilt_deg, l.ear_top - at("brow_l.mid").y, l.ear_bottom - l.subnasale,
                 at("eye_l.outer").z - l.ear_front);
     return l;
   }();
@@ -392,12 +397,67 @@ TEST(HeadProportions, FacialThirds) {
 
 TEST(HeadProportions, EarsBetweenBrowAndNoseBaseOfAdultSize) {
   const Landmarks& l = measured();
-  EXPECT_NEAR(l.ear_top - l.ear_bottom, mean("ear_length"), 0.08f * mean("ear_length"));
-  EXPECT_NEAR(l.ear_front - l.ear_back, mean("ear_width"), 0.15f * mean("ear_width"));
+  EXPECT_NEAR(l.ear_length, mean("ear_length"), 0.08f * mean("ear_length"));
+  EXPECT_NEAR(l.ear_width, mean("ear_width"), 0.12f * mean("ear_width"));
+  // The long axis leans back, 10-20 degrees from vertical in adults.
+  EXPECT_GT(l.ear_tilt_deg, 8.f);
+  EXPECT_LT(l.ear_tilt_deg, 22.f);
   // Top near the brow line, lobe near the level of the nose base (the classical placement,
   // which the measured heads follow within a few millimetres).
   EXPECT_NEAR(l.ear_top, at("brow_l.mid").y, 8.f);
   EXPECT_NEAR(l.ear_bottom, l.subnasale, 8.f);
+}
+
+TEST(HeadProportions, EarStandsOffTheHeadWithItsHelixScaphaAndAntihelix) {
+  // The auricle stands off the side of the head (ANSUR II ear protrusion, the helix's farthest
+  // point from the head: 23.2 male / 20.4 female mean), with a groove behind it, and its lateral
+  // face carries the relief: across its upper third, from the back, the helix's rim, the scapha
+  // (a groove) and the antihelix (a ridge).
+  const RefinedMesh e = refine(part("ear_l"));
+  // The side of the head: the skin's largest x per 2 mm cell of (y, z).
+  std::map<std::pair<int, int>, float> side;
+  auto key = [](const glm::vec3& p) { return std::make_pair(int(std::floor(p.y / 2.f)), int(std::floor(p.z / 2.f))); };
+  for (const auto& p : skin().P)
+    if (p.x > 0.f) {
+      auto [it, fresh] = side.try_emplace(key(p), p.x);
+      if (!fresh) it->second = std::max(it->second, p.x);
+    }
+  float protrusion = 0.f, behind = 0.f;
+  for (size_t i = 0; i < e.P.size(); ++i) {
+    const auto it = side.find(key(e.P[i]));
+    if (it == side.end()) continue;
+    const float off = e.P[i].x - it->second;
+    protrusion = std::max(protrusion, off);
+    if (e.N[i].x < -0.5f) behind = std::max(behind, off);  // the medial face, turned to the head
+  }
+  std::printf("ear: protrusion %.1f mm, its medial face up to %.1f mm off the head\n", protrusion, behind);
+  EXPECT_NEAR(protrusion, 21.8f, 4.f);
+  EXPECT_GT(behind, 10.f);  // the cephaloauricular groove
+  // Lateral profile across the upper third: the highest lateral point per 1 mm of z.
+  float y0 = 1e9f, y1 = -1e9f;
+  for (const auto& p : e.P) y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  const float yb = y1 - 0.3f * (y1 - y0);
+  std::map<int, float> lateral;
+  for (size_t i = 0; i < e.P.size(); ++i)
+    if (e.N[i].x > 0.2f && std::fabs(e.P[i].y - yb) < 1.5f) {
+      float& h = lateral.try_emplace(int(std::floor(e.P[i].z)), -1e9f).first->second;
+      h = std::max(h, e.P[i].x);
+    }
+  std::vector<float> h;
+  for (const auto& [z, x] : lateral) h.push_back(x);  // from the back (lowest z) forward
+  ASSERT_GT(h.size(), 10u);
+  // The rim: the first local maximum from the back; then the scapha's minimum; then the
+  // antihelix's maximum.
+  size_t k = 1;
+  while (k + 1 < h.size() && !(h[k] >= h[k - 1] && h[k] >= h[k + 1])) ++k;
+  const float rim = h[k];
+  while (k + 1 < h.size() && h[k + 1] <= h[k]) ++k;
+  const float scapha = h[k];
+  while (k + 1 < h.size() && h[k + 1] >= h[k]) ++k;
+  const float antihelix = h[k];
+  std::printf("ear relief across its upper third: rim %.1f, scapha %.1f, antihelix %.1f mm (x)\n", rim, scapha, antihelix);
+  EXPECT_GT(rim - scapha, 1.5f);
+  EXPECT_GT(antihelix - scapha, 1.5f);
 }
 
 TEST(HeadProportions, RestSurfaceHasNoDentsOrGroovesOutsideTheFeatures) {

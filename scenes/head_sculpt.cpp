@@ -51,7 +51,6 @@ const std::map<std::string, Key>& scalar_keys() {
       {"cranium_breadth_offset", {&HeadSculpt::cranium_breadth_offset, -15.f, 15.f}},
       {"jaw_back", {&HeadSculpt::jaw_back, -60.f, 30.f}},
       {"jaw_square", {&HeadSculpt::jaw_square, 2.f, 6.f}},
-      {"ear_outline", {&HeadSculpt::ear_outline, 0.8f, 1.5f}},
       {"ear_top", {&HeadSculpt::ear_top, -20.f, 20.f}},
       {"ear_z", {&HeadSculpt::ear_z, -40.f, 20.f}},
       {"ear_tilt", {&HeadSculpt::ear_tilt, -10.f, 40.f}},

@@ -44,7 +44,6 @@ struct HeadSculpt {
   float cranium_breadth_offset = 0.f;  // cranium half-breadth over the anthropometric one
   float jaw_back = -10.f;            // z of the ramus's back border
   float jaw_square = 3.f;            // mandible superellipse exponent (higher: a sharper gonial angle)
-  float ear_outline = 1.1f;          // auricle ellipse over its measured size (its rim rounds off)
   float ear_top = 3.f;               // the ellipse's top above the eyebrow line
   float ear_z = -8.f;                // z of the auricle's centre
   float ear_tilt = 15.f;             // the auricle's long axis leans back by this (degrees)

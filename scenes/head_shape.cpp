@@ -170,37 +170,6 @@ float HeadShape::lips(const glm::vec3& P) const {
   return std::min(upper, lower);
 }
 
-float HeadShape::ear(const glm::vec3& p, float head) const {
-  const HeadLayout& L = L_;
-  const HeadSculpt& S = L.sculpt;
-  // The auricle seen from the side: an ellipse ear_length x ear_width, its top at the eyebrow's
-  // line, leaning back by ear_tilt; its outer face stands out from the side of the head (the
-  // field `head` of everything else) by
-  // ear_protrusion at the back rim (the helix), less toward the front (the tragus) and the lobe.
-  // (The ellipse is ear_outline times the measured size: its rounded rim and lobe fall off
-  // before its edge, calibrated so the auricle measures ear_length x ear_width.)
-  const float hl = 0.5f * L.ear_length * S.ear_outline, hw = 0.5f * L.ear_width * S.ear_outline;
-  const float yc = L.y_brow + S.ear_top - hl, zc = S.ear_z;
-  const float ct = std::cos(S.ear_tilt * 3.14159265f / 180.f), st = std::sin(S.ear_tilt * 3.14159265f / 180.f);
-  const float v = ((p.y - yc) * ct + (p.z - zc) * st) / hl;   // -1 lobe .. 1 top
-  const float w = (-(p.y - yc) * st + (p.z - zc) * ct) / hw;  // -1 back .. 1 front
-  const float e = std::sqrt(v * v + w * w);
-  if (e > 1.6f) return 50.f;
-  const float back = 0.5f * (1.f - w);  // 0 front .. 1 back
-  const float lobe = smoothstep(-0.35f, -0.75f, v);
-  float out = S.ear_protrusion * (0.35f + 0.65f * back) * (1.f - 0.45f * lobe);
-  // Helix: the rolled rim round the top and back; scapha a groove inside it; antihelix a ridge
-  // inside that; the concha the bowl in front of the antihelix over the ear canal.
-  const float rim = (1.f - lobe) * smoothstep(-0.2f, 0.3f, v - w);
-  out += 1.5f * rim * std::exp(-std::pow((e - 0.88f) / 0.08f, 2.f));
-  out -= 1.8f * rim * std::exp(-std::pow((e - 0.72f) / 0.07f, 2.f));
-  out += 1.2f * (1.f - lobe) * std::exp(-std::pow((e - 0.55f) / 0.08f, 2.f)) * smoothstep(-0.3f, 0.2f, v);
-  out -= 6.f * std::exp(-(std::pow((v + 0.12f) / 0.3f, 2.f) + std::pow((w - 0.2f) / 0.35f, 2.f)));
-  const float d_out = head - out;  // the head's surface pushed out by `out`
-  const float d_edge = (e - 1.f) * std::min(hl, hw) * (1.f - 0.4f * lobe);
-  return smax(d_out, d_edge, 2.f);
-}
-
 float HeadShape::field(const glm::vec3& P) const {
   const HeadLayout& L = L_;
   const HeadSculpt& S = L.sculpt;
@@ -257,10 +226,8 @@ float HeadShape::field(const glm::vec3& P) const {
   if (S.nostril_depth > 0.f)
     f = smax(f, -ellipsoid(p, {0.45f * L.nose_half_width, L.y_subnasale + 1.5f, L.z_face + 9.f},
                            {3.6f, S.nostril_depth, 6.f}), 1.5f);
-  // Lips, thinning with age.
+  // Lips, thinning with age. (The ears are rigid parts standing off the side: scenes/head_ear.)
   f = smin(f, lips(P), 3.f);
-  // Ears.
-  f = smin(f, ear(p, f), 3.f);
   // Orbits carved, then the lids over the eyeball.
   const glm::vec3 ec = L.eye_center;
   f = smax(f, -ellipsoid(p, {ec.x, ec.y + 1.f, ec.z + 14.f}, {19.f, 14.f, 10.f}), 6.f);

@@ -3,7 +3,7 @@
 // individual's measurements and the sculpt table (head_sculpt). Primitives (cranium, face block,
 // tapering mandible, the muzzle over the dental arch that carries the lower-face profile, neck)
 // are joined by smooth unions; anatomical forms (brow ridges, glabella, cheekbones, nose dorsum,
-// tip, wings and nostrils, lips bent along the arch, ears, orbits, lids over the eyeball) are
+// tip, wings and nostrils, lips bent along the arch, orbits, lids over the eyeball) are
 // placed at landmark positions derived from the measurements. The generator casts rays from an inner origin to place control
 // vertices on it. Coordinates: mm, +Y up, +X the head's left, +Z forward; y = 0 at the eye line.
 #include <glm/vec3.hpp>
@@ -56,8 +56,6 @@ class HeadShape {
   glm::vec2 angles_of(const glm::vec3& p) const;
   // Field of the lips alone (the vermilion): about the distance to the lip surfaces.
   float lips(const glm::vec3& p) const;
-  // Field of the ear (p on the left side) over the field `head` of the rest of the head.
-  float ear(const glm::vec3& p, float head) const;
   // Field of the muzzle alone (the skin over the dental arch, from the subnasale to the chin).
   float muzzle(const glm::vec3& p) const;
   // Lower-face profile row interpolated at height y.

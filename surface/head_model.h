@@ -24,6 +24,7 @@ enum class Attachment { Skull, Jaw, EyeLeft, EyeRight };
 struct RigidPart {
   ControlMesh mesh;          // rest positions in head space
   Attachment attachment = Attachment::Skull;
+  bool soft_tissue = false;  // ages with the skin (scenes/head_ageing): the ears
 };
 
 struct HeadModel {
