@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "scenes/head_generator.h"
+#include "surface/wrinkles.h"
 
 namespace mien::scenes {
 namespace {
@@ -43,8 +44,8 @@ std::string error_of(const std::string& text) {
 
 TEST(SoftTissueAgeing, ShippedTableHasEveryEffectWithASource) {
   for (const char* name : {"brow_ptosis_lateral", "upper_lid_hooding", "lower_lid_bags", "tear_trough", "malar_descent",
-                           "nasolabial_heap", "jowl", "upper_lip_lengthens", "vermilion_thins", "nose_tip_droop",
-                           "ear_lengthens", "neck_laxity"}) {
+                           "nasolabial_heap", "jowl", "prejowl_sulcus", "upper_lip_lengthens", "vermilion_thins",
+                           "nose_tip_droop", "ear_lengthens", "neck_laxity"}) {
     const AgeingEffect* e = table().find(name);
     ASSERT_NE(e, nullptr) << name;
     EXPECT_FALSE(e->source.empty()) << name;
@@ -222,6 +223,56 @@ TEST(SoftTissueAgeing, TheDisplacementFieldIsSmoothAcrossRegionBorders) {
     EXPECT_LE(worst, kMaxGradient) << "age " << age << ": steepest at (" << at.x << ", " << at.y << ", " << at.z << ")";
     EXPECT_LE(worst_face, kMaxGradientFace) << "age " << age << ": steepest at (" << at_face.x << ", " << at_face.y << ", " << at_face.z << ")";
   }
+}
+
+// Jowls are the cheek sliding down over the jaw line, held in front by the mandibular ligament
+// (Reece, Pessa & Rohrich 2008): no effect swells the jaw outward (the old `jowl_bulge`, and the
+// head shape's jowl ellipsoid, read as a growth at 85). Every effect below the mouth corners
+// that pushes along the normal pushes in. And at 35, the default head, the mouth and lips are not
+// aged yet (their thinning and the corners' droop start at 35): a young adult's mouth at rest.
+TEST(SoftTissueAgeing, JowlsSagRatherThanSwellAndTheMouthIsYoungAt35) {
+  const auto& m = head().skin;
+  const float corner_y = m.points[m.landmark("mouth.corner_l")].y;
+  for (const AgeingEffect& e : table().effects) {
+    const float cy = m.points[m.landmark(e.landmark)].y + e.offset.y;
+    if (e.mode == AgeingEffect::Mode::Normal && cy < corner_y - 5.f) EXPECT_LT(e.dir.x, 0.f) << e.name << " swells the lower face";
+  }
+  const AgeingEffect* jowl = table().find("jowl");
+  ASSERT_NE(jowl, nullptr);
+  EXPECT_EQ(jowl->mode, AgeingEffect::Mode::Move);
+  EXPECT_LT(jowl->dir.y, -0.9f);
+  EXPECT_EQ(table().find("jowl_bulge"), nullptr);
+  const auto d = ageing_displacements(head(), table(), 35.f);
+  for (const char* lm : {"mouth.corner_l", "mouth.corner_r", "lip.upper_mid", "lip.lower_mid"})
+    EXPECT_LT(glm::length(move_of(d, lm)), 0.25f) << lm;
+}
+
+// The nasolabial loop of the cage starts with a few slots that run sideways under the nose wing
+// before it turns down the cheek; the fold's permanent relief fades there (wrinkles.txt `fade 4 2`)
+// so that it does not draw a ledge under the nose (issue 12). Where the loop runs sideways the
+// relief is at most 80 % of the fold's depth; its full depth is where it runs down.
+TEST(SoftTissueAgeing, TheNasolabialFoldRunsDownTheCheekNotAlongUnderTheNose) {
+  const auto& m = head().skin;
+  const surface::WrinkleModel wm(m, surface::WrinkleParams::load_default(), 85.f);
+  int found = 0, sideways = 0;
+  for (const auto& s : wm.sites()) {
+    if (s.loop != "nasolabial_l" && s.loop != "nasolabial_r") continue;
+    ++found;
+    ASSERT_TRUE(s.active);
+    for (size_t i = 0; i + 1 < s.vertices.size(); ++i) {
+      const glm::vec3 a = m.points[s.vertices[i]], b = m.points[s.vertices[i + 1]];
+      const float w = 0.5f * (s.weight[i] + s.weight[i + 1]);
+      if (std::fabs(b.x - a.x) > std::fabs(b.y - a.y)) {
+        ++sideways;
+        EXPECT_LE(w, 0.8f) << s.loop << " slot " << i << " runs sideways at y " << a.y;
+      }
+    }
+    float full = 0.f;
+    for (float w : s.weight) full = std::max(full, w);
+    EXPECT_EQ(full, 1.f) << s.loop;
+  }
+  EXPECT_EQ(found, 2);
+  EXPECT_GT(sideways, 0);  // the loop has the sideways start this guards against
 }
 
 TEST(SoftTissueAgeing, AgeSoftTissueMovesOnlyThePoints) {

@@ -240,10 +240,9 @@ float HeadShape::field(const glm::vec3& P) const {
     n += std::max(0.f, p.y - y_fade) * 1.2f;
     f = smin(f, n, 14.f);
   }
-  // Cheekbones, sagging a little with age; jowls appear with age.
+  // Cheekbones, sagging a little with age. (Jowls are soft tissue sliding down over the jaw line:
+  // scenes/head/ageing.tsv, not a swelling here.)
   f = smin(f, ellipsoid(p, {L.cheek_half_width - 17.f, -16.f - 3.f * aged, 50.f}, {15.f, 10.f, S.cheekbone_depth}), S.cheekbone_blend);
-  if (aged > 0.3f)
-    f = smin(f, ellipsoid(p, {L.jaw_half_width - 12.f, L.y_menton + 22.f, 55.f + 4.f * aged}, {12.f * aged, 10.f * aged, 12.f * aged}), 10.f);
   // Brow ridges and glabella.
   f = smin(f, ellipsoid(p, {L.eye_center.x - 1.f, L.y_brow_ridge - 1.5f - 1.5f * aged, L.z_face - 12.f},
                         {22.f, 7.f, S.brow_depth + 1.5f * male}), 10.f);

@@ -1,6 +1,7 @@
 #include "surface/wrinkles.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <map>
@@ -101,7 +102,13 @@ WrinkleParams WrinkleParams::parse(std::string_view text, const std::string& fil
           r.sharpness_old = lp.real("sharpness (old)", 0.f, 10.f);
         }
         if (f.text == "crest") r.crest_share = lp.real("crest", 0.f, 1.f);
-        if (f.text == "fade") r.fade = lp.integer("fade (slots)", 0, 50);
+        if (f.text == "fade") {
+          r.fade = static_cast<int>(lp.integer("fade (slots)", 0, 50));
+          r.fade_end = r.fade;
+          // An optional second count: the loop's end fades over its own number of slots.
+          if (!lp.done() && !lp.peek().text.empty() && std::isdigit(static_cast<unsigned char>(lp.peek().text[0])))
+            r.fade_end = static_cast<int>(lp.integer("fade (slots at the end)", 0, 50));
+        }
         if (f.text == "direction") {
           const Token d = lp.next("direction (across or along)");
           if (d.text != "across" && d.text != "along")
@@ -385,16 +392,16 @@ WrinkleModel::WrinkleModel(const ControlMesh& rest, WrinkleParams params, float 
         }
       }
       // End fade of an open loop across: slot i of n weighs sin^2(pi/2 (i+1)/(fade+1)) within
-      // `fade` slots of either end.
+      // `fade` slots of its start, and likewise within `fade_end` slots of its end.
       site.weight.assign(site.vertices.size(), 1.f);
-      if (!site.along && !loop.closed && region.fade > 0) {
+      if (!site.along && !loop.closed && (region.fade > 0 || region.fade_end > 0)) {
         const int ns = static_cast<int>(site.vertices.size());
-        for (int i = 0; i < ns; ++i) {
-          const int from_end = std::min(i, ns - 1 - i);
-          if (from_end >= region.fade) continue;
-          const float s = std::sin(0.5f * kPi * static_cast<float>(from_end + 1) / static_cast<float>(region.fade + 1));
-          site.weight[i] = s * s;
-        }
+        auto ramp = [](int from_end, int n) {
+          if (from_end >= n) return 1.f;
+          const float s = std::sin(0.5f * kPi * static_cast<float>(from_end + 1) / static_cast<float>(n + 1));
+          return s * s;
+        };
+        for (int i = 0; i < ns; ++i) site.weight[i] = std::min(ramp(i, region.fade), ramp(ns - 1 - i, region.fade_end));
       }
       if (site.active) max_sharpness_ = std::max(max_sharpness_, params_.max_sharpness(region, age_));
       sites_.push_back(std::move(site));

@@ -48,8 +48,10 @@ struct WrinkleRegion {
   bool along = false;                // compression along the loops (a sphincter's rings): the
                                      // furrows cross the loop on its spokes, every other vertex
   int fade = 0;                      // open loops across: the fold's relief and sharpness rise
-                                     // from 0 over this many slots at each end (a raised cosine),
-                                     // so the fold fades out like a real one instead of stopping
+                                     // from 0 over this many slots at the loop's start (a raised
+                                     // cosine), so the fold fades out like a real one instead of
+                                     // stopping
+  int fade_end = 0;                  // the same at the loop's end (`fade N [M]`: M, default N)
 };
 
 // Axis of the tangent table: `samples` evenly spaced values from lo to hi.

@@ -73,11 +73,14 @@ TEST(WrinkleParams, ShippedTableLoadsWithItsRegions) {
   const WrinkleRegion& naso = p.regions[4];
   EXPECT_EQ(p.permanent_depth(naso, 20.f), 0.f);
   EXPECT_EQ(p.permanent_depth(naso, 25.f), 0.f);
-  const float s0 = 1.f / (1.f + std::exp(-(25.f - 40.f) / 9.f));
-  EXPECT_NEAR(p.permanent_depth(naso, 40.f), 2.0f * (0.5f - s0) / (1.f - s0), 2e-3f);
-  // Progressive from the 30s, not a late step: a quarter by 35, most of it by 55.
-  EXPECT_GT(p.permanent_depth(naso, 35.f), 0.2f * 2.0f);
-  EXPECT_GT(p.permanent_depth(naso, 55.f), 0.75f * 2.0f);
+  const float s0 = 1.f / (1.f + std::exp(-(25.f - 47.f) / 9.f));
+  EXPECT_NEAR(p.permanent_depth(naso, 47.f), 2.4f * (0.5f - s0) / (1.f - s0), 2e-3f);
+  // Progressive from the 30s, not a late step, but faint at 35 (the default head must not wear a
+  // fold at rest): 5-20 % by 35, two thirds by 55, nearly all by 75.
+  EXPECT_GT(p.permanent_depth(naso, 35.f), 0.05f * 2.4f);
+  EXPECT_LT(p.permanent_depth(naso, 35.f), 0.20f * 2.4f);
+  EXPECT_GT(p.permanent_depth(naso, 55.f), 0.65f * 2.4f);
+  EXPECT_GT(p.permanent_depth(naso, 75.f), 0.90f * 2.4f);
   EXPECT_GT(p.permanent_depth(naso, 70.f), 1.9f);
   EXPECT_LT(p.permanent_depth(naso, 40.f), p.permanent_depth(naso, 50.f));
   // Loop counts: forehead 2 -> 5.
@@ -330,7 +333,7 @@ TEST(Wrinkles, AFadingFoldDiesOutAtItsEndsAndIsFullDepthInTheMiddle) {
   auto& region = *std::find_if(p.regions.begin(), p.regions.end(), [](const WrinkleRegion& r) { return r.name == "forehead"; });
   region.count_young = region.count_old = 1.f;
   WrinkleParams flat = p;
-  region.fade = 3;
+  region.fade = region.fade_end = 3;
   const WrinkleModel faded(m, p, 85.f), plain(m, flat, 85.f);
   const float D = p.permanent_depth(region, 85.f);
   ASSERT_GT(D, 0.3f);
@@ -353,6 +356,40 @@ TEST(Wrinkles, AFadingFoldDiesOutAtItsEndsAndIsFullDepthInTheMiddle) {
   }
   ASSERT_GE(end_sharp, 0.f);
   EXPECT_LT(end_sharp, 0.5f * mid_sharp);
+}
+
+// `fade N M`: the loop's start fades over N slots, its end over M (the nasolabial loop's top runs
+// along under the nose wing before it turns down the cheek: that part must fade, not the end
+// beside the mouth corner). The depth reaches D(A) after N slots from the start and M before the end.
+TEST(Wrinkles, AFoldFadesOverItsOwnNumberOfSlotsAtEachEnd) {
+  const auto parsed = WrinkleParams::parse(
+      read_text_file(data_file("tables/wrinkles.txt")) +
+      "region a loops forehead.* dmax 1 a50 50 count 1 1 sharpness 1 2 crest 0.5 fade 4 1\n"
+      "region b loops glabella dmax 1 a50 50 count 1 1 sharpness 1 2 crest 0.5 fade 2\n", "t.txt");
+  ASSERT_GE(parsed.regions.size(), 2u);
+  const WrinkleRegion& ra = parsed.regions[parsed.regions.size() - 2];
+  const WrinkleRegion& rb = parsed.regions.back();
+  EXPECT_EQ(ra.fade, 4);
+  EXPECT_EQ(ra.fade_end, 1);
+  EXPECT_EQ(rb.fade, 2);
+  EXPECT_EQ(rb.fade_end, 2);  // one count: both ends
+  const ControlMesh m = forehead(kNx, kNy, kH, kRow, 1);
+  WrinkleParams p = table();
+  auto& region = *std::find_if(p.regions.begin(), p.regions.end(), [](const WrinkleRegion& r) { return r.name == "forehead"; });
+  region.count_young = region.count_old = 1.f;
+  region.fade = 4;
+  region.fade_end = 1;
+  const WrinkleModel wm(m, p, 85.f);
+  const float D = p.permanent_depth(region, 85.f);
+  const WrinkleFrame f = wm.apply(m.points);
+  auto at = [&](int i) { return f.depth[kRow * kNx + i]; };
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT(at(i), at(i + 1)) << i;
+    EXPECT_LT(at(i), 0.95f * D) << i;
+  }
+  EXPECT_NEAR(at(4), D, 1e-5f);
+  EXPECT_NEAR(at(kNx - 2), D, 1e-5f);  // the end fades over its last slot only
+  EXPECT_NEAR(at(kNx - 1), 0.5f * D, 1e-3f);
 }
 
 TEST(Wrinkles, NoCompressionAtAge20IsExactlyTheSmoothSurface) {
@@ -379,7 +416,7 @@ TEST(Wrinkles, NoCompressionAtAge20IsExactlyTheSmoothSurface) {
 
 TEST(Wrinkles, SphincterRingsWrinkleAcrossTheLoopWhenCompressedAlongIt) {
   ControlMesh m = forehead(kNx, kNy, kH, kRow, 1);
-  m.loops[0].name = "mouth.ring0";  // perioral: direction along
+  m.loops[0].name = "mouth.ring2";  // perioral (the vermilion border's ring): direction along
   const WrinkleModel wm(m, table(), 60.f);
   ASSERT_EQ(wm.sites().size(), 1u);
   ASSERT_TRUE(wm.sites()[0].along);
