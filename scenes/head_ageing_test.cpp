@@ -165,7 +165,9 @@ TEST(SoftTissueAgeing, DisplacementsGrowWithAgeAndKeepTheFaceSymmetric) {
   const auto mirror = mirror_map(head().skin);
   std::vector<float> last(static_cast<size_t>(head().skin.vertex_count()), 0.f);
   const auto& lms = head().skin.landmarks;
-  for (float age : {35.f, 45.f, 65.f, 85.f}) {
+  // (At 35 the skin is a young adult's: every skin effect starts at 35-40; only the ears
+  // lengthen from 25, and they are parts.)
+  for (float age : {40.f, 45.f, 65.f, 85.f}) {
     const auto d = ageing_displacements(head(), table(), age);
     float grew = 0.f;
     for (size_t v = 0; v < d.size(); ++v) {
