@@ -63,17 +63,19 @@ float lower_incisor_y(const HeadModel& h, const std::vector<std::vector<glm::vec
   return 0.f;
 }
 
-// The mean y of the ring4 vertices below the lower lid: the cheek just under the eye.
+// The mean y of the ring4 vertices below the lower lid, under the fissure: the cheek just under the eye.
 float cheek_y(const HeadModel& h, const std::vector<glm::vec3>& skin, int side) {
   const std::string e = std::string("eye_") + kSides[side];
   const auto* ring = h.skin.find_loop(e + ".ring4");
   if (!ring) ring = h.skin.find_loop(e + ".ring3");
   if (!ring) return at(h, skin, e + ".lower_lid").y;
-  const float lid = h.skin.points[h.skin.landmark(e + ".lower_lid")].y;
+  // The infraorbital cheek under the palpebral fissure: the ring's vertices below the lid and
+  // within 10 mm of the lid's middle across (not its sides at the canthi, which AU6 barely moves).
+  const glm::vec3 lid = h.skin.points[h.skin.landmark(e + ".lower_lid")];
   double sum = 0;
   int n = 0;
   for (int v : ring->vertices)
-    if (h.skin.points[v].y < lid) { sum += skin[v].y; ++n; }
+    if (h.skin.points[v].y < lid.y && std::fabs(h.skin.points[v].x - lid.x) < 10.f) { sum += skin[v].y; ++n; }
   return n ? static_cast<float>(sum / n) : at(h, skin, e + ".lower_lid").y;
 }
 
@@ -194,7 +196,7 @@ const std::vector<MeasureInfo>& measure_infos() {
       {"lower_lid_up", "mm", "lower lid margin up (eye_{l,r}.lower_lid)"},
       {"eye_aperture_pct", "%", "change of the lid margins' distance at mid-pupil"},
       {"sclera_above_iris", "mm", "upper lid margin above the top of the iris (posed; < 0 covers it)"},
-      {"cheek_up", "mm", "infraorbital cheek up (eye ring 4 below the lower lid)"},
+      {"cheek_up", "mm", "infraorbital cheek up (eye ring 4 below the lower lid, under the fissure)"},
       {"ala_up", "mm", "nasal alae up (nose.wing_{l,r})"},
       {"upper_lip_up", "mm", "upper lip midline up (lip.upper_mid)"},
       {"lower_lip_down", "mm", "lower lip midline down (lip.lower_mid)"},
