@@ -389,7 +389,7 @@ TEST(Emotion, BaseExpressionWithOnsetApexOffsetScaledByIntensity) {
   const auto e = by_rule(a, "emotion_happiness");
   ASSERT_EQ(e.size(), 1u);
   EXPECT_NEAR(e[0]->aus.at(12), 0.5, 1e-9);  // 0..1 at intensity 0.5
-  EXPECT_NEAR(e[0]->aus.at(6), 0.5, 1e-9);   // 0..1
+  EXPECT_NEAR(e[0]->aus.at(6), 0.35, 1e-9);  // 0..0.7
   EXPECT_DOUBLE_EQ(e[0]->start, 0.0);  // onset 0.3 from the utterance start, longer than the lead-in
   EXPECT_DOUBLE_EQ(e[0]->apex_start, 0.3);  // so it overlaps the start of speech (0.22)
   EXPECT_DOUBLE_EQ(e[0]->end, 2.228);
