@@ -4,25 +4,18 @@
 #include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/lines.h"
+#include "core/math.h"
 
 namespace mien::anim {
 
 namespace {
-
-constexpr float kPi = 3.14159265358979f;
-constexpr float kDeg = kPi / 180.f;
-
-float smoothstep(float e0, float e1, float x) {
-  const float t = std::clamp((x - e0) / (e1 - e0), 0.f, 1.f);
-  return t * t * (3.f - 2.f * t);
-}
 
 // Rotation by the rotation vector v (angle |v| about v / |v|).
 glm::quat rotvec_quat(const glm::vec3& v) {
@@ -61,64 +54,33 @@ NeckParams parse_neck_params(const std::string& text, const std::string& file) {
       {"scm_half_width", {&p.scm_half_width, 2.f, 40.f}},
       {"scm_thickness", {&p.scm_thickness, 0.f, 30.f}},
       {"scm_active_gain", {&p.scm_active_gain, 0.f, 2.f}}};
-  std::istringstream in(text);
-  std::string line;
-  int n = 0;
   std::set<std::string> seen;
-  auto number = [&](const std::string& raw, const std::string& tok) {
-    const int col = static_cast<int>(raw.find(tok)) + 1;
-    try {
-      size_t pos = 0;
-      const double v = std::stod(tok, &pos);
-      if (pos != tok.size() || !std::isfinite(v)) throw std::invalid_argument("");
-      return std::pair<float, int>(static_cast<float>(v), col);
-    } catch (const std::exception&) {
-      throw InputError(file, n, "'" + tok + "' is not a number", col);
-    }
-  };
-  while (std::getline(in, line)) {
-    ++n;
-    if (auto h = line.find('#'); h != std::string::npos) line.erase(h);
-    std::istringstream ls(line);
-    std::vector<std::string> tok;
-    for (std::string t; ls >> t;) tok.push_back(t);
-    if (tok.empty()) continue;
-    if (tok[0] == "level") {
-      if (tok.size() != 6) throw InputError(file, n, "expected: level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
-      NeckLevel l;
-      l.name = tok[1];
-      float* f[4] = {&l.height, &l.flex_ext, &l.lat_bend, &l.axial};
-      for (int k = 0; k < 4; ++k) {
-        auto [v, col] = number(line, tok[2 + k]);
-        const float hi = k == 0 ? 1.f : 90.f;
-        if (!(v >= 0.f && v <= hi)) {
-          std::ostringstream ss;
-          ss << tok[2 + k] << " is outside 0.." << hi;
-          throw InputError(file, n, ss.str(), col);
-        }
-        *f[k] = v;
-      }
-      if (!p.levels.empty() && l.height <= p.levels.back().height)
-        throw InputError(file, n, "levels must go up the neck (heights increasing)");
-      p.levels.push_back(l);
+  LineReader in(text, file);
+  for (Line l; in.next(l);) {
+    const Token& key = l.next("a key");
+    if (key.text == "level") {
+      if (l.size() != 6) l.fail("expected: level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
+      NeckLevel level;
+      level.name = l.next("NAME").text;
+      level.height = l.real("HEIGHT", 0.f, 1.f);
+      level.flex_ext = l.real("FLEX_EXT", 0.f, 90.f);
+      level.lat_bend = l.real("LAT_BEND", 0.f, 90.f);
+      level.axial = l.real("AXIAL", 0.f, 90.f);
+      if (!p.levels.empty() && level.height <= p.levels.back().height)
+        l.fail("levels must go up the neck (heights increasing)");
+      p.levels.push_back(level);
       continue;
     }
-    if (tok.size() != 2) throw InputError(file, n, "expected: key value, or level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
-    const auto it = keys.find(tok[0]);
-    if (it == keys.end()) throw InputError(file, n, "unknown key '" + tok[0] + "'");
-    if (!seen.insert(tok[0]).second) throw InputError(file, n, "'" + tok[0] + "' given twice");
-    auto [v, col] = number(line, tok[1]);
-    if (!(v >= it->second.lo && v <= it->second.hi)) {
-      std::ostringstream ss;
-      ss << tok[0] << " " << tok[1] << " is outside " << it->second.lo << ".." << it->second.hi;
-      throw InputError(file, n, ss.str(), col);
-    }
-    *it->second.f = v;
+    if (l.size() != 2) l.fail("expected: key value, or level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
+    const auto it = keys.find(key.text);
+    if (it == keys.end()) l.fail(key, "unknown key '" + key.text + "'");
+    if (!seen.insert(key.text).second) l.fail(key, "'" + key.text + "' given twice");
+    *it->second.f = l.real(key.text, it->second.lo, it->second.hi);
   }
-  if (p.levels.size() < 2) throw InputError(file, 0, "at least two neck levels are needed");
+  if (p.levels.size() < 2) in.fail_at_end("at least two neck levels are needed");
   float fe = 0.f, lb = 0.f, ax = 0.f;
   for (const auto& l : p.levels) fe += l.flex_ext, lb += l.lat_bend, ax += l.axial;
-  if (!(fe > 0.f && lb > 0.f && ax > 0.f)) throw InputError(file, 0, "every motion (flexion, bending, rotation) needs a level with range");
+  if (!(fe > 0.f && lb > 0.f && ax > 0.f)) in.fail_at_end("every motion (flexion, bending, rotation) needs a level with range");
   return p;
 }
 

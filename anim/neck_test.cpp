@@ -394,6 +394,12 @@ TEST(Neck, ParamsTableIsReadAndBadInputNamesTheLine) {
   EXPECT_NE(message("level A 0.5 1 1 1\nlevel B 0.2 1 1 1\n").find("n.tsv:2"), std::string::npos);
   EXPECT_NE(message("level A 0 1 1 1\n").find("two"), std::string::npos);
   EXPECT_NE(message(ok + "level C 1 1 1\n").find("n.tsv:3"), std::string::npos);
+  // The one line reader (core/lines.h): file, line and column; a '#' inside a column is text.
+  EXPECT_EQ(message(ok + "spread x\n"), "n.tsv:3:8: spread: 'x' is not a number");
+  EXPECT_EQ(message(ok + "spread 1e400\n"), "n.tsv:3:8: spread: '1e400' is not a number");
+  EXPECT_EQ(message(ok + "  column 2 # c\n"), "n.tsv:3:10: column 2 is outside 0..1");
+  EXPECT_EQ(message(ok + "spread 0.5#\n"), "n.tsv:3:8: spread: '0.5#' is not a number");
+  EXPECT_EQ(message(ok + "spread 0.5\nspread 0.5\n"), "n.tsv:4:1: 'spread' given twice");
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 
 #include <glm/common.hpp>
 
-#include "core/fields.h"
+#include "core/mirror.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/lines.h"

@@ -5,7 +5,6 @@
 #include <map>
 #include <sstream>
 
-#include "core/fields.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/lines.h"

@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <glm/geometric.hpp>
 
-#include "core/fields.h"
+#include "core/mirror.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/lines.h"
@@ -28,56 +29,55 @@ SoftTissueAgeing SoftTissueAgeing::parse(std::string_view text, const std::strin
   SoftTissueAgeing t;
   LineReader in(std::string(text), file);
   for (Line l; in.next(l);) {
-    const int line = l.number();
-    // Fields with their columns; the source is the rest of the line after `source`.
-    std::vector<std::pair<std::string, int>> f;
+    // The columns; the source is the rest of the line after `source`.
+    std::vector<Token> f;
     std::string source;
     while (!l.done()) {
-      const Token& t = l.next("a field");
-      f.emplace_back(t.text, t.column);
-      if (t.text == "source") {
+      f.push_back(l.next("a field"));
+      if (f.back().text == "source") {
         if (!l.done()) source = l.rest("the source");
         break;
       }
     }
     // NAME LANDMARK ox oy oz rx ry rz ONLY MODE dx dy dz onset rate max source TEXT
     constexpr size_t kFields = 17;
-    if (f.size() != kFields || f.back().first != "source")
-      throw InputError(file, line, "expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT", f.front().second);
-    if (source.empty()) throw InputError(file, line, "effect '" + f[0].first + "' has no source", f.back().second);
+    if (f.size() != kFields || f.back().text != "source")
+      l.fail(f.front(), "expected NAME LANDMARK ox oy oz rx ry rz any|lips|notlips move|normal|squeeze dx dy dz ONSET RATE MAX source TEXT");
+    if (source.empty()) l.fail(f.back(), "effect '" + f[0].text + "' has no source");
     AgeingEffect e;
-    e.name = f[0].first;
-    if (t.find(e.name)) throw InputError(file, line, "effect '" + e.name + "' is defined twice", f[0].second);
-    e.landmark = f[1].first;
-    auto num = [&](size_t k) { return parse_float_field(f[k].first, file, line, f[k].second); };
-    e.offset = {num(2), num(3), num(4)};
-    e.radius = {num(5), num(6), num(7)};
+    e.name = f[0].text;
+    if (t.find(e.name)) l.fail(f[0], "effect '" + e.name + "' is defined twice");
+    e.landmark = f[1].text;
+    constexpr float kAny = std::numeric_limits<float>::max();
+    auto num = [&](size_t k, const char* what) { return real_in(l, f[k], what, -kAny, kAny); };
+    e.offset = {num(2, "ox"), num(3, "oy"), num(4, "oz")};
+    e.radius = {num(5, "rx"), num(6, "ry"), num(7, "rz")};
     for (int k = 0; k < 3; ++k)
-      if (!(e.radius[k] > 0.f)) throw InputError(file, line, "radius must be positive", f[5 + k].second);
-    const std::string& only = f[8].first;
+      if (!(e.radius[k] > 0.f)) l.fail(f[5 + k], "radius must be positive");
+    const std::string& only = f[8].text;
     if (only == "any") e.only = AgeingEffect::Only::Any;
     else if (only == "lips") e.only = AgeingEffect::Only::Lips;
     else if (only == "notlips") e.only = AgeingEffect::Only::NotLips;
-    else throw InputError(file, line, "unknown vertex set '" + only + "' (any, lips, notlips)", f[8].second);
-    const std::string& mode = f[9].first;
+    else l.fail(f[8], "unknown vertex set '" + only + "' (any, lips, notlips)");
+    const std::string& mode = f[9].text;
     if (mode == "move") e.mode = AgeingEffect::Mode::Move;
     else if (mode == "normal") e.mode = AgeingEffect::Mode::Normal;
     else if (mode == "squeeze") e.mode = AgeingEffect::Mode::Squeeze;
-    else throw InputError(file, line, "unknown mode '" + mode + "' (move, normal, squeeze)", f[9].second);
-    e.dir = {num(10), num(11), num(12)};
+    else l.fail(f[9], "unknown mode '" + mode + "' (move, normal, squeeze)");
+    e.dir = {num(10, "dx"), num(11, "dy"), num(12, "dz")};
     if (e.mode == AgeingEffect::Mode::Move) {
-      if (glm::length(e.dir) < 1e-6f) throw InputError(file, line, "move direction is zero", f[10].second);
+      if (glm::length(e.dir) < 1e-6f) l.fail(f[10], "move direction is zero");
       e.dir = glm::normalize(e.dir);
     } else if (e.mode == AgeingEffect::Mode::Normal && std::fabs(e.dir.x) != 1.f) {
-      throw InputError(file, line, "normal: dx must be +1 (out) or -1 (in)", f[10].second);
+      l.fail(f[10], "normal: dx must be +1 (out) or -1 (in)");
     }
-    e.onset = num(13);
-    e.rate = num(14);
-    e.max = num(15);
-    if (e.onset < 0.f || e.onset > 130.f) throw InputError(file, line, "onset age must be 0..130", f[13].second);
-    if (e.rate < 0.f) throw InputError(file, line, "rate must not be negative", f[14].second);
+    e.onset = num(13, "onset");
+    e.rate = num(14, "rate");
+    e.max = num(15, "max");
+    if (e.onset < 0.f || e.onset > 130.f) l.fail(f[13], "onset age must be 0..130");
+    if (e.rate < 0.f) l.fail(f[14], "rate must not be negative");
     if (e.max < 0.f || (e.mode == AgeingEffect::Mode::Squeeze && e.max > 0.9f))
-      throw InputError(file, line, "max must be >= 0 (a squeeze at most 0.9)", f[15].second);
+      l.fail(f[15], "max must be >= 0 (a squeeze at most 0.9)");
     e.source = source;
     t.effects.push_back(std::move(e));
   }

@@ -66,7 +66,10 @@ TEST(SoftTissueAgeing, MalformedRowsNameTheLine) {
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 some move 0 -1 0 30 0.05 2 source X\n"),
             "a.tsv:1:31: unknown vertex set 'some' (any, lips, notlips)");
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 any move 0 0 0 30 0.05 2 source X\n"), "a.tsv:1:40: move direction is zero");
-  EXPECT_EQ(error_of("a brow_l.outer 0 x 0 10 10 10 any move 0 -1 0 30 0.05 2 source X\n"), "a.tsv:1:18: 'x' is not a number");
+  EXPECT_EQ(error_of("a brow_l.outer 0 x 0 10 10 10 any move 0 -1 0 30 0.05 2 source X\n"), "a.tsv:1:18: oy: 'x' is not a number");
+  // One number reader for every table (core/lines.h): an overflow or a trailing byte is no number.
+  EXPECT_EQ(error_of("a brow_l.outer 0 1e400 0 10 10 10 any move 0 -1 0 30 0.05 2 source X\n"), "a.tsv:1:18: oy: '1e400' is not a number");
+  EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 any move 0 -1 0 30x 0.05 2 source X\n"), "a.tsv:1:47: onset: '30x' is not a number");
   EXPECT_EQ(error_of(ok + ok), "a.tsv:2:1: effect 'a' is defined twice");
   EXPECT_EQ(error_of("a brow_l.outer 0 0 0 10 10 10 any move 0 -1 0 30 -1 2 source X\n"), "a.tsv:1:50: rate must not be negative");
   EXPECT_EQ(error_of("# nothing\n"), "a.tsv: no ageing effects");
