@@ -26,6 +26,7 @@
 #include "render/film.h"
 #include "render/preview.h"
 #include "render/renderer.h"
+#include "render/studio.h"
 #include "scenes/head_generator.h"
 
 namespace mien::cmd {
@@ -62,24 +63,6 @@ struct Cell {
   std::string label, kind;  // kind: neutral | emotion | au
   anim::FacePose pose;
 };
-
-// A close-up of the face, the same for every cell: from above the brows to below an open jaw.
-scenes::CameraDesc face_camera(const surface::HeadModel& head, float aspect) {
-  const auto& m = head.skin;
-  auto p = [&](const char* lm) { return m.points[m.landmark(lm)]; };
-  const float top = std::max(p("brow_l.mid").y, p("brow_r.mid").y) + 32.f;
-  const float bottom = p("chin").y - 40.f;
-  const float front = p("nose.tip").z;
-  scenes::CameraDesc c;
-  c.focal_mm = 85.f;
-  c.sensor_width_mm = 36.f;
-  const float height = top - bottom;
-  const float sensor_h = c.sensor_width_mm / std::max(aspect, 1e-3f);
-  const float distance = c.focal_mm * height / sensor_h;
-  c.target = {0.f, 0.5f * (top + bottom), front - 40.f};
-  c.position = c.target + glm::vec3(0.f, 8.f, distance);
-  return c;
-}
 
 std::string au_label(const anim::FacePose& p) {
   std::string s;
@@ -217,7 +200,8 @@ int expressions_command(const std::vector<std::string>& argv) {
   const int rows = (slots + columns - 1) / columns;
 
   const surface::HeadModel head = scenes::generate_head(scene.head);
-  scene.camera = face_camera(head, float(scene.width) / scene.height);
+  // The same close-up in every cell, framed on the rest head.
+  const render::Camera camera = render::face_close_up_camera(head.skin, float(scene.width) / scene.height);
 
   render::Image sheet;
   sheet.width = scene.width * columns;
@@ -250,7 +234,9 @@ int expressions_command(const std::vector<std::string>& argv) {
     rs.frame = 1;  // the same samples in every cell
     rs.threads = threads;
     rs.final_quality = scene.final_quality;
-    render::Image img = render::render_frame(shot.render_scene(), rs, [&](int done, int total, double) {
+    render::Scene cell_scene = shot.render_scene();
+    cell_scene.camera = camera;
+    render::Image img = render::render_frame(cell_scene, rs, [&](int done, int total, double) {
       if (interrupted()) throw Interrupted{};
       progress.update(static_cast<double>(i) + double(done) / total, c.label);
     });

@@ -1,5 +1,6 @@
 #include "render/studio.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <glm/common.hpp>
@@ -17,6 +18,22 @@ Framing frame_points(std::span<const glm::vec3> points) {
   }
   if (lo.x > hi.x) throw std::invalid_argument("studio scene: no geometry to frame");
   return {0.5f * (lo + hi), hi.y - lo.y};  // frame the head's height
+}
+
+Camera face_close_up_camera(const surface::ControlMesh& skin, float aspect) {
+  auto p = [&](const char* lm) { return skin.points[skin.landmark(lm)]; };
+  const float top = std::max(p("brow_l.mid").y, p("brow_r.mid").y) + 32.f;
+  const float bottom = p("chin").y - 40.f;
+  const float front = p("nose.tip").z;
+  Camera c;
+  c.focal_mm = 85.f;
+  c.sensor_width_mm = 36.f;
+  const float height = top - bottom;
+  const float sensor_h = c.sensor_width_mm / std::max(aspect, 1e-3f);
+  const float distance = c.focal_mm * height / sensor_h;
+  c.target = {0.f, 0.5f * (top + bottom), front - 40.f};
+  c.position = c.target + glm::vec3(0.f, 8.f, distance);
+  return c;
 }
 
 Scene studio_for(const Framing& framing, float aspect) {

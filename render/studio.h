@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "render/scene.h"
+#include "surface/control_mesh.h"
 
 namespace mien::render {
 
@@ -18,6 +19,13 @@ struct Framing {
 };
 // The framing of these points' bounds; std::invalid_argument when there are none.
 Framing frame_points(std::span<const glm::vec3> points);
+
+// A close-up of the face, for sheets that compare faces cell by cell (mien expressions): an
+// 85 mm lens straight in front, 8 mm above the eye line of the target, framing the height from
+// 32 mm above the higher mid-brow to 40 mm below the chin (room for a raised brow and an open
+// jaw), its target 40 mm behind the nose tip. `skin`'s rest landmarks brow_l.mid, brow_r.mid,
+// chin and nose.tip place it (std::out_of_range naming a missing one); `aspect` = width / height.
+Camera face_close_up_camera(const surface::ControlMesh& skin, float aspect);
 
 // The studio around a framed subject, without meshes: the shipped materials, the three-point rig
 // and the portrait camera (render/lights.h), the procedural dome. Throws InputError when the
