@@ -1,8 +1,8 @@
 #include "anim/muscles.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -25,11 +25,8 @@ glm::vec3 rotate(const glm::vec3& v, const glm::vec3& a, float t) {
 // A number inside token `t` (the whole token, or the part of it at `offset`), for errors at
 // its column.
 float parse_float(const Line& l, const Token& t, const std::string& s, const std::string& what, int offset = 0) {
-  float v = 0.f;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
-    l.fail(what + ": '" + s + "' is not a number", t.column + offset);
-  return v;
+  constexpr float kAny = std::numeric_limits<float>::max();
+  return real_in(l, Token{s, t.column + offset}, what, -kAny, kAny);  // core/lines.h's one number reader
 }
 float parse_float(const Line& l, const Token& t, const std::string& what) { return parse_float(l, t, t.text, what); }
 
