@@ -243,125 +243,18 @@ class RulesParser {
       r.channel = *c;
       seen_channel_ = true;
     } else if (k == "level") {
-      need(t, 2, "level LEVEL [RATE:LEVEL ...]");
-      auto l = parse_level(t[1].text);
-      if (!l) fail(t[1], "unknown level '" + t[1].text + "' (phoneme, syllable, word, phrase, utterance)");
-      r.level = *l;
-      for (size_t i = 2; i < t.size(); ++i) {
-        const auto colon = t[i].text.find(':');
-        if (colon == std::string::npos) fail(t[i], "expected RATE:LEVEL like slow:syllable, got '" + t[i].text + "'");
-        auto rate = parse_rate(t[i].text.substr(0, colon));
-        auto lv = parse_level(t[i].text.substr(colon + 1));
-        if (!rate) fail(t[i], "unknown speech rate in '" + t[i].text + "' (slow, normal, fast)");
-        if (!lv) fail(t[i], "unknown level in '" + t[i].text + "'");
-        r.level_at_rate[*rate] = *lv;
-      }
+      level_field(r, t);
     } else if (k == "on") {
-      need(t, 2, "on TRIGGER [LABEL ...]");
-      int kind = -1;
-      for (int i = 0; i < 10; ++i)
-        if (t[1].text == kTriggerNames[i]) kind = i;
-      if (kind < 0)
-        fail(t[1], "unknown trigger '" + t[1].text +
-                       "' (accent, boundary, pause, phoneme, phrase, word, utterance, period, scan, emotion)");
-      r.trigger = static_cast<TriggerKind>(kind);
-      r.labels.clear();
-      for (size_t i = 2; i < t.size(); ++i) {
-        if (t[i].text == "any") continue;
-        r.labels.push_back(label(r.trigger, t[i]));
-      }
-      seen_on_ = true;
+      trigger_field(r, t);
     } else if (k == "when") {
-      need(t, 3, "when emotion|rate|position|intensity ...");
-      Condition c;
-      const std::string& what = t[1].text;
-      size_t i = 2;
-      if (what == "intensity") {
-        exactly(t, 4, "when intensity >=|<=|>|< NUMBER");
-        c.kind = Condition::Kind::Intensity;
-        c.op = t[2].text;
-        if (c.op != ">=" && c.op != "<=" && c.op != ">" && c.op != "<") fail(t[2], "expected >= <= > or <, got '" + c.op + "'");
-        c.threshold = intensity_value(t[3]);
-      } else {
-        if (what == "emotion")
-          c.kind = Condition::Kind::Emotion;
-        else if (what == "rate")
-          c.kind = Condition::Kind::Rate;
-        else if (what == "position")
-          c.kind = Condition::Kind::Position;
-        else
-          fail(t[1], "unknown condition '" + what + "' (emotion, rate, position, intensity)");
-        if (t[i].text == "not") {
-          c.negate = true;
-          ++i;
-        }
-        if (i >= t.size()) fail(t.back(), "missing value after '" + t.back().text + "'");
-        for (; i < t.size(); ++i) {
-          const std::string& v = t[i].text;
-          const bool ok = c.kind == Condition::Kind::Emotion ? parse_emotion(v).has_value()
-                          : c.kind == Condition::Kind::Rate  ? parse_rate(v).has_value()
-                                                             : (v == "first" || v == "last" || v == "middle" ||
-                                                                v == "odd" || v == "even" || v == "only");
-          if (!ok) fail(t[i], "unknown " + what + " '" + v + "'");
-          c.values.push_back(v);
-        }
-      }
-      r.conditions.push_back(c);
+      condition_field(r, t);
     } else if (k == "aus") {
-      need(t, 3, "aus AUn V ...");
-      r.aus.clear();
-      for (size_t i = 1; i < t.size(); i += 2) {
-        const int au = parse_au(t[i]);
-        if (i + 1 >= t.size()) fail(t[i], "missing intensity after " + t[i].text);
-        const Token& v = t[i + 1];
-        AuValue a;
-        a.au = au;
-        const auto dots = v.text.find("..");
-        if (dots != std::string::npos) {
-          a.at_zero = intensity_value({v.text.substr(0, dots), v.column});
-          a.at_one = intensity_value({v.text.substr(dots + 2), v.column + static_cast<int>(dots) + 2});
-        } else {
-          a.at_zero = a.at_one = intensity_value(v);
-        }
-        for (const AuValue& o : r.aus)
-          if (o.au == au) fail(t[i], t[i].text + " is given twice");
-        r.aus.push_back(a);
-      }
+      aus_field(r, t);
     } else if (k == "gain") {
       exactly(t, 2, "gain NAME");
       r.gain = t[1].text;
     } else if (k == "timing") {
-      need(t, 2, "timing ANCHOR [onset S] [apex S] [offset S]");
-      int a = -1;
-      for (int i = 0; i < 7; ++i)
-        if (t[1].text == kAnchorNames[i]) a = i;
-      if (a < 0) fail(t[1], "unknown timing '" + t[1].text + "' (span, start, end, pause, blink, viseme, utterance)");
-      r.timing = Timing{};
-      r.timing.anchor = static_cast<Anchor>(a);
-      r.timing.given = true;
-      for (size_t i = 2; i < t.size(); i += 2) {
-        if (i + 1 >= t.size()) fail(t[i], "missing value after '" + t[i].text + "'");
-        if (t[i].text == "snap") {
-          const std::string& v = t[i + 1].text;
-          if (v == "phoneme") r.timing.snap = Snap::Phoneme;
-          else if (v == "syllable") r.timing.snap = Snap::Syllable;
-          else if (v == "word") r.timing.snap = Snap::Word;
-          else if (v == "none") r.timing.snap = Snap::None;
-          else fail(t[i + 1], "unknown snap '" + v + "' (phoneme, syllable, word, none)");
-          continue;
-        }
-        const double v = seconds(t[i + 1], t[i].text.c_str());
-        if (t[i].text == "onset")
-          r.timing.onset = v;
-        else if (t[i].text == "apex")
-          r.timing.apex = v;
-        else if (t[i].text == "offset")
-          r.timing.offset = v;
-        else
-          fail(t[i], "unknown timing field '" + t[i].text + "' (onset, apex, offset, snap)");
-      }
-      if (r.timing.anchor == Anchor::Pause && r.timing.onset + r.timing.offset > 1.0)
-        fail(t[1], "pause timing: onset + offset are fractions of the pause and must not exceed 1");
+      timing_field(r, t);
     } else if (k == "hold") {
       need(t, 2, "hold REGION ...");
       for (size_t i = 1; i < t.size(); ++i) {
@@ -397,6 +290,138 @@ class RulesParser {
                      "' (channel, level, on, when, aus, gain, timing, hold, deformable, contract, relax, movement, "
                      "blink_period, fixation, end)");
     }
+  }
+
+  // `level ...` of a rule.
+  void level_field(Rule& r, const std::vector<Token>& t) {
+    need(t, 2, "level LEVEL [RATE:LEVEL ...]");
+    auto l = parse_level(t[1].text);
+    if (!l) fail(t[1], "unknown level '" + t[1].text + "' (phoneme, syllable, word, phrase, utterance)");
+    r.level = *l;
+    for (size_t i = 2; i < t.size(); ++i) {
+      const auto colon = t[i].text.find(':');
+      if (colon == std::string::npos) fail(t[i], "expected RATE:LEVEL like slow:syllable, got '" + t[i].text + "'");
+      auto rate = parse_rate(t[i].text.substr(0, colon));
+      auto lv = parse_level(t[i].text.substr(colon + 1));
+      if (!rate) fail(t[i], "unknown speech rate in '" + t[i].text + "' (slow, normal, fast)");
+      if (!lv) fail(t[i], "unknown level in '" + t[i].text + "'");
+      r.level_at_rate[*rate] = *lv;
+    }
+  }
+
+  // `on ...` of a rule.
+  void trigger_field(Rule& r, const std::vector<Token>& t) {
+    need(t, 2, "on TRIGGER [LABEL ...]");
+    int kind = -1;
+    for (int i = 0; i < 10; ++i)
+      if (t[1].text == kTriggerNames[i]) kind = i;
+    if (kind < 0)
+      fail(t[1], "unknown trigger '" + t[1].text +
+                     "' (accent, boundary, pause, phoneme, phrase, word, utterance, period, scan, emotion)");
+    r.trigger = static_cast<TriggerKind>(kind);
+    r.labels.clear();
+    for (size_t i = 2; i < t.size(); ++i) {
+      if (t[i].text == "any") continue;
+      r.labels.push_back(label(r.trigger, t[i]));
+    }
+    seen_on_ = true;
+  }
+
+  // `when ...` of a rule.
+  void condition_field(Rule& r, const std::vector<Token>& t) {
+    need(t, 3, "when emotion|rate|position|intensity ...");
+    Condition c;
+    const std::string& what = t[1].text;
+    size_t i = 2;
+    if (what == "intensity") {
+      exactly(t, 4, "when intensity >=|<=|>|< NUMBER");
+      c.kind = Condition::Kind::Intensity;
+      c.op = t[2].text;
+      if (c.op != ">=" && c.op != "<=" && c.op != ">" && c.op != "<") fail(t[2], "expected >= <= > or <, got '" + c.op + "'");
+      c.threshold = intensity_value(t[3]);
+    } else {
+      if (what == "emotion")
+        c.kind = Condition::Kind::Emotion;
+      else if (what == "rate")
+        c.kind = Condition::Kind::Rate;
+      else if (what == "position")
+        c.kind = Condition::Kind::Position;
+      else
+        fail(t[1], "unknown condition '" + what + "' (emotion, rate, position, intensity)");
+      if (t[i].text == "not") {
+        c.negate = true;
+        ++i;
+      }
+      if (i >= t.size()) fail(t.back(), "missing value after '" + t.back().text + "'");
+      for (; i < t.size(); ++i) {
+        const std::string& v = t[i].text;
+        const bool ok = c.kind == Condition::Kind::Emotion ? parse_emotion(v).has_value()
+                        : c.kind == Condition::Kind::Rate  ? parse_rate(v).has_value()
+                                                           : (v == "first" || v == "last" || v == "middle" ||
+                                                              v == "odd" || v == "even" || v == "only");
+        if (!ok) fail(t[i], "unknown " + what + " '" + v + "'");
+        c.values.push_back(v);
+      }
+    }
+    r.conditions.push_back(c);
+  }
+
+  // `aus ...` of a rule.
+  void aus_field(Rule& r, const std::vector<Token>& t) {
+    need(t, 3, "aus AUn V ...");
+    r.aus.clear();
+    for (size_t i = 1; i < t.size(); i += 2) {
+      const int au = parse_au(t[i]);
+      if (i + 1 >= t.size()) fail(t[i], "missing intensity after " + t[i].text);
+      const Token& v = t[i + 1];
+      AuValue a;
+      a.au = au;
+      const auto dots = v.text.find("..");
+      if (dots != std::string::npos) {
+        a.at_zero = intensity_value({v.text.substr(0, dots), v.column});
+        a.at_one = intensity_value({v.text.substr(dots + 2), v.column + static_cast<int>(dots) + 2});
+      } else {
+        a.at_zero = a.at_one = intensity_value(v);
+      }
+      for (const AuValue& o : r.aus)
+        if (o.au == au) fail(t[i], t[i].text + " is given twice");
+      r.aus.push_back(a);
+    }
+  }
+
+  // `timing ...` of a rule.
+  void timing_field(Rule& r, const std::vector<Token>& t) {
+    need(t, 2, "timing ANCHOR [onset S] [apex S] [offset S]");
+    int a = -1;
+    for (int i = 0; i < 7; ++i)
+      if (t[1].text == kAnchorNames[i]) a = i;
+    if (a < 0) fail(t[1], "unknown timing '" + t[1].text + "' (span, start, end, pause, blink, viseme, utterance)");
+    r.timing = Timing{};
+    r.timing.anchor = static_cast<Anchor>(a);
+    r.timing.given = true;
+    for (size_t i = 2; i < t.size(); i += 2) {
+      if (i + 1 >= t.size()) fail(t[i], "missing value after '" + t[i].text + "'");
+      if (t[i].text == "snap") {
+        const std::string& v = t[i + 1].text;
+        if (v == "phoneme") r.timing.snap = Snap::Phoneme;
+        else if (v == "syllable") r.timing.snap = Snap::Syllable;
+        else if (v == "word") r.timing.snap = Snap::Word;
+        else if (v == "none") r.timing.snap = Snap::None;
+        else fail(t[i + 1], "unknown snap '" + v + "' (phoneme, syllable, word, none)");
+        continue;
+      }
+      const double v = seconds(t[i + 1], t[i].text.c_str());
+      if (t[i].text == "onset")
+        r.timing.onset = v;
+      else if (t[i].text == "apex")
+        r.timing.apex = v;
+      else if (t[i].text == "offset")
+        r.timing.offset = v;
+      else
+        fail(t[i], "unknown timing field '" + t[i].text + "' (onset, apex, offset, snap)");
+    }
+    if (r.timing.anchor == Anchor::Pause && r.timing.onset + r.timing.offset > 1.0)
+      fail(t[1], "pause timing: onset + offset are fractions of the pause and must not exceed 1");
   }
 
   std::string label(TriggerKind kind, const Token& t) {
