@@ -29,8 +29,8 @@ if(MIEN_WERROR)
 endif()
 
 # -DMIEN_SANITIZE=address,undefined builds everything (libraries, tests, the mien binary) with
-# those sanitizers; scripts/test runs the whole suite so in a second build folder. Any report fails
-# the test: UBSan does not recover, ASan's leak checker is on.
+# those sanitizers, with any compiler (gcc too). Any report fails the test: UBSan does not
+# recover, ASan's leak checker is on. (CI's sanitizer build is the clang one of MIEN_FUZZ below.)
 set(MIEN_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list, e.g. address,undefined")
 if(MIEN_SANITIZE)
   add_compile_options(-fsanitize=${MIEN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -38,9 +38,10 @@ if(MIEN_SANITIZE)
   add_compile_definitions(MIEN_SANITIZED=1)
 endif()
 
-# -DMIEN_FUZZ=ON (clang only) builds the libFuzzer target tests/fuzz (mien_fuzz) with ASan and
-# UBSan; every library it links is instrumented for coverage. scripts/fuzz builds it into
-# build-fuzz/ and runs every format for a bounded time.
+# -DMIEN_FUZZ=ON (clang only) builds everything (libraries, tests, the mien binary) with ASan and
+# UBSan and instruments it for libFuzzer's coverage, and adds the libFuzzer target tests/fuzz
+# (mien_fuzz). scripts/test builds this once into build-sanitize/, runs the suite there, then
+# scripts/fuzz runs every format's parser from the same build for a bounded time.
 option(MIEN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(MIEN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

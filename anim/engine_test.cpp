@@ -265,7 +265,8 @@ TEST(Conversational, OnsetsCanSnapToWordsOrNothing) {
   const auto [u, words] = brow("word");
   // Each onset starts on a word boundary, or 0.3 s before its word when none is near enough.
   int snapped = 0;
-  for (auto [s, e] : words) {
+  for (const auto& span : words) {
+    const double s = span.first;  // a plain variable: clang before 16 cannot capture a structured binding
     const bool on_word = std::any_of(u.words.begin(), u.words.end(), [&](const Word& w) {
       return std::abs(w.start - s) < 1e-9 || std::abs(w.end - s) < 1e-9;
     });

@@ -17,6 +17,8 @@
 #include "anim/expressions.h"
 #include "anim/festival.h"
 #include "anim/muscles.h"
+#include "anim/neck.h"
+#include "anim/pose_limits.h"
 #include "anim/profile.h"
 #include "anim/rules.h"
 #include "anim/springs.h"
@@ -117,6 +119,8 @@ const Format kFormats[] = {
     {"anthropometry", [](std::string_view t) { (void)scenes::parse_anthropometry(std::string(t), "a.tsv"); }},
     {"sculpt", [](std::string_view t) { (void)scenes::parse_sculpt(std::string(t), "sculpt.tsv"); }},
     {"ageing", [](std::string_view t) { (void)scenes::SoftTissueAgeing::parse(t, "ageing.tsv"); }},
+    {"neck", [](std::string_view t) { (void)anim::parse_neck_params(std::string(t), "neck.tsv"); }},
+    {"pose_limits", [](std::string_view t) { (void)anim::parse_pose_limits(t, "pose_limits.tsv"); }},
     {"materials", materials},
     {"exr", exr},
 };
