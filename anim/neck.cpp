@@ -90,6 +90,128 @@ NeckParams default_neck_params() { return load_neck_params(data_file("tables/nec
 
 NeckRig::NeckRig(const surface::HeadModel& head) : NeckRig(head, default_neck_params()) {}
 
+namespace {
+
+// Cumulative shares: the rate of turn along the sleeve is a trapezoid (eased in over `ease` at
+// the cut and out under the head, so the neck meets the rigid head without a kink), weighted by
+// the column's segments (each level's range spread by a smooth kernel of half-width `spread`) by
+// the fraction `column`; the rest spreads evenly (the skin's sleeve between its two holds).
+std::vector<glm::vec3> cumulative_shares(const NeckParams& params) {
+  constexpr int kSamples = NeckRig::kSamples;
+  std::vector<glm::vec3> table(kSamples + 1);
+  auto kernel = [&](float x, int c) {
+    float sum = 0.f, total = 0.f;
+    for (const auto& l : params.levels) {
+      const float w = c == 0 ? l.axial : c == 1 ? l.flex_ext : l.lat_bend;
+      const float q = (x - l.height) / params.spread;
+      sum += w * (std::fabs(q) < 1.f ? (1.f - q * q) * (1.f - q * q) : 0.f);
+      total += w;
+    }
+    return sum / total;
+  };
+  const float e = params.ease;
+  auto trapezoid = [e](float x) { return e > 0.f ? std::min({1.f, x / e, (1.f - x) / e}) : 1.f; };
+  std::vector<glm::vec3> rate(kSamples + 1);
+  glm::vec3 mean(0.f);
+  for (int i = 0; i <= kSamples; ++i)
+    for (int c = 0; c < 3; ++c) mean[c] += kernel(static_cast<float>(i) / kSamples, c) / (kSamples + 1);
+  for (int i = 0; i <= kSamples; ++i) {
+    const float x = static_cast<float>(i) / kSamples;
+    for (int c = 0; c < 3; ++c)
+      rate[i][c] = trapezoid(x) * ((1.f - params.column) + params.column * kernel(x, c) / std::max(mean[c], 1e-6f));
+  }
+  table[0] = glm::vec3(0.f);
+  for (int i = 1; i <= kSamples; ++i) table[i] = table[i - 1] + 0.5f * (rate[i - 1] + rate[i]);
+  const glm::vec3 total = table.back();
+  for (auto& sh : table) sh /= total;
+  table.back() = glm::vec3(1.f);
+  return table;
+}
+
+std::vector<float> sleeve_heights(const surface::ControlMesh& skin, const NeckParams& params, glm::vec3 top, float y_cut) {
+  const int nv = skin.vertex_count();
+  // Each skin vertex's height along the sleeve: 0 at the cut, 1 on the head's lower boundary (a
+  // surface rising smoothly from just under the chin to the skull base) and above it.
+  float y_chin = top.y - 50.f, z_chin = top.z + 80.f;
+  if (skin.landmarks.count("chin")) {
+    y_chin = skin.points[skin.landmark("chin")].y;
+    z_chin = skin.points[skin.landmark("chin")].z;
+  }
+  // The menton: the lowest skin point of the chin's midline (the mandible's lower border in front).
+  float y_menton = y_chin;
+  for (int v = 0; v < nv; ++v) {
+    const glm::vec3 p = skin.points[v];
+    if (std::fabs(p.x) < 2.f && p.z > z_chin - 25.f && p.y < y_chin && p.y > y_cut + 20.f) y_menton = std::min(y_menton, p.y);
+  }
+  const float y_front = y_menton + params.front_top, z_back = top.z - 70.f, y_back = top.y + 10.f, z_front = top.z + 40.f;
+  // Between the two holds s is harmonic over the skin, each edge conducting as 1/length: along a
+  // meridian it grows with the distance along the skin (the submental plane takes its share of the
+  // turn as well as the throat), and it is smooth round the neck.
+  std::vector<float> s(nv);
+  std::vector<bool> held(nv, false);
+  for (int v = 0; v < nv; ++v) {
+    const glm::vec3 p = skin.points[v];
+    const float y_head = y_front + (y_back - y_front) * smoothstep(z_front, z_back, p.z);
+    s[v] = std::clamp((p.y - y_cut) / std::max(y_head - y_cut, 20.f), 0.f, 1.f);
+    held[v] = s[v] >= 1.f || p.y <= y_cut + 1e-3f;
+  }
+  {
+    std::vector<std::vector<std::pair<int, float>>> nb(nv);
+    size_t off = 0;
+    for (int f = 0; f < skin.face_count(); ++f) {
+      const int k = skin.face_vertex_counts[f];
+      for (int i = 0; i < k; ++i) {
+        const int a = skin.face_vertex_indices[off + i], b = skin.face_vertex_indices[off + (i + 1) % k];
+        const float w = std::pow(std::max(glm::length(skin.points[a] - skin.points[b]), 0.1f), -params.conduct);
+        nb[a].push_back({b, w});
+        nb[b].push_back({a, w});
+      }
+      off += k;
+    }
+    std::vector<int> free_v;
+    for (int v = 0; v < nv; ++v)
+      if (!held[v] && !nb[v].empty()) free_v.push_back(v);
+    std::vector<float> by_height = s;
+    for (int it = 0; it < params.harmonic_iterations; ++it)
+      for (int v : free_v) {
+        float sum = 0.f, wsum = 0.f;
+        for (auto [u, w] : nb[v]) sum += w * s[u], wsum += w;
+        s[v] = sum / wsum;  // each edge is listed twice (both faces): the weights stay in proportion
+      }
+    // Behind the axis the sleeve is upright (the nape, up to the skull base): s goes by height
+    // there, and blends into the harmonic field round the sides.
+    for (int v : free_v) s[v] += (by_height[v] - s[v]) * (1.f - smoothstep(top.z - 20.f, top.z + 20.f, skin.points[v].z));
+  }
+  return s;
+}
+
+// Rest vertex normals (area weighted), turned outward from the neck's axis.
+std::vector<glm::vec3> outward_normals(const surface::ControlMesh& skin, glm::vec3 top) {
+  const int nv = skin.vertex_count();
+  std::vector<glm::vec3> normal(nv, glm::vec3(0.f));
+  size_t off = 0;
+  for (int f = 0; f < skin.face_count(); ++f) {
+    const int k = skin.face_vertex_counts[f];
+    glm::vec3 nn(0.f);
+    for (int i = 0; i < k; ++i) {
+      const glm::vec3 a = skin.points[skin.face_vertex_indices[off + i]], b = skin.points[skin.face_vertex_indices[off + (i + 1) % k]];
+      nn += glm::vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    for (int i = 0; i < k; ++i) normal[skin.face_vertex_indices[off + i]] += nn;
+    off += k;
+  }
+  for (int v = 0; v < nv; ++v) {
+    glm::vec3 radial = skin.points[v] - top;
+    radial.y = 0.f;
+    if (glm::dot(normal[v], radial) < 0.f) normal[v] = -normal[v];
+    const float l = glm::length(normal[v]);
+    normal[v] = l > 0.f ? normal[v] / l : glm::vec3(0.f);
+  }
+  return normal;
+}
+
+}  // namespace
+
 NeckRig::NeckRig(const surface::HeadModel& head, const NeckParams& params) : params_(params) {
   const auto& skin = head.skin;
   const int nv = skin.vertex_count();
@@ -104,115 +226,10 @@ NeckRig::NeckRig(const surface::HeadModel& head, const NeckParams& params) : par
   length_ = top_.y - y_cut;
   axis_dir_ = {0.f, 1.f, 0.f};
 
-  // Cumulative shares: the rate of turn along the sleeve is a trapezoid (eased in over `ease` at
-  // the cut and out under the head, so the neck meets the rigid head without a kink), weighted by
-  // the column's segments (each level's range spread by a smooth kernel of half-width `spread`) by
-  // the fraction `column`; the rest spreads evenly (the skin's sleeve between its two holds).
-  share_table_.resize(kSamples + 1);
-  {
-    auto kernel = [&](float x, int c) {
-      float sum = 0.f, total = 0.f;
-      for (const auto& l : params_.levels) {
-        const float w = c == 0 ? l.axial : c == 1 ? l.flex_ext : l.lat_bend;
-        const float q = (x - l.height) / params_.spread;
-        sum += w * (std::fabs(q) < 1.f ? (1.f - q * q) * (1.f - q * q) : 0.f);
-        total += w;
-      }
-      return sum / total;
-    };
-    const float e = params_.ease;
-    auto trapezoid = [e](float x) { return e > 0.f ? std::min({1.f, x / e, (1.f - x) / e}) : 1.f; };
-    std::vector<glm::vec3> rate(kSamples + 1);
-    glm::vec3 mean(0.f);
-    for (int i = 0; i <= kSamples; ++i)
-      for (int c = 0; c < 3; ++c) mean[c] += kernel(static_cast<float>(i) / kSamples, c) / (kSamples + 1);
-    for (int i = 0; i <= kSamples; ++i) {
-      const float x = static_cast<float>(i) / kSamples;
-      for (int c = 0; c < 3; ++c)
-        rate[i][c] = trapezoid(x) * ((1.f - params_.column) + params_.column * kernel(x, c) / std::max(mean[c], 1e-6f));
-    }
-    share_table_[0] = glm::vec3(0.f);
-    for (int i = 1; i <= kSamples; ++i) share_table_[i] = share_table_[i - 1] + 0.5f * (rate[i - 1] + rate[i]);
-    const glm::vec3 total = share_table_.back();
-    for (auto& sh : share_table_) sh /= total;
-    share_table_.back() = glm::vec3(1.f);
-  }
-
-  // Each skin vertex's height along the sleeve: 0 at the cut, 1 on the head's lower boundary (a
-  // surface rising smoothly from just under the chin to the skull base) and above it.
-  float y_chin = top_.y - 50.f, z_chin = top_.z + 80.f;
-  if (skin.landmarks.count("chin")) {
-    y_chin = skin.points[skin.landmark("chin")].y;
-    z_chin = skin.points[skin.landmark("chin")].z;
-  }
-  // The menton: the lowest skin point of the chin's midline (the mandible's lower border in front).
-  float y_menton = y_chin;
-  for (int v = 0; v < nv; ++v) {
-    const glm::vec3 p = skin.points[v];
-    if (std::fabs(p.x) < 2.f && p.z > z_chin - 25.f && p.y < y_chin && p.y > y_cut + 20.f) y_menton = std::min(y_menton, p.y);
-  }
-  const float y_front = y_menton + params_.front_top, z_back = top_.z - 70.f, y_back = top_.y + 10.f, z_front = top_.z + 40.f;
-  // Between the two holds s is harmonic over the skin, each edge conducting as 1/length: along a
-  // meridian it grows with the distance along the skin (the submental plane takes its share of the
-  // turn as well as the throat), and it is smooth round the neck.
-  s_.resize(nv);
-  std::vector<bool> held(nv, false);
-  for (int v = 0; v < nv; ++v) {
-    const glm::vec3 p = skin.points[v];
-    const float y_head = y_front + (y_back - y_front) * smoothstep(z_front, z_back, p.z);
-    s_[v] = std::clamp((p.y - y_cut) / std::max(y_head - y_cut, 20.f), 0.f, 1.f);
-    held[v] = s_[v] >= 1.f || p.y <= y_cut + 1e-3f;
-  }
-  {
-    std::vector<std::vector<std::pair<int, float>>> nb(nv);
-    size_t off = 0;
-    for (int f = 0; f < skin.face_count(); ++f) {
-      const int k = skin.face_vertex_counts[f];
-      for (int i = 0; i < k; ++i) {
-        const int a = skin.face_vertex_indices[off + i], b = skin.face_vertex_indices[off + (i + 1) % k];
-        const float w = std::pow(std::max(glm::length(skin.points[a] - skin.points[b]), 0.1f), -params_.conduct);
-        nb[a].push_back({b, w});
-        nb[b].push_back({a, w});
-      }
-      off += k;
-    }
-    std::vector<int> free_v;
-    for (int v = 0; v < nv; ++v)
-      if (!held[v] && !nb[v].empty()) free_v.push_back(v);
-    std::vector<float> by_height = s_;
-    for (int it = 0; it < params_.harmonic_iterations; ++it)
-      for (int v : free_v) {
-        float sum = 0.f, wsum = 0.f;
-        for (auto [u, w] : nb[v]) sum += w * s_[u], wsum += w;
-        s_[v] = sum / wsum;  // each edge is listed twice (both faces): the weights stay in proportion
-      }
-    // Behind the axis the sleeve is upright (the nape, up to the skull base): s goes by height
-    // there, and blends into the harmonic field round the sides.
-    for (int v : free_v) s_[v] += (by_height[v] - s_[v]) * (1.f - smoothstep(top_.z - 20.f, top_.z + 20.f, skin.points[v].z));
-  }
-
-  // Rest vertex normals (area weighted), turned outward from the neck's axis.
-  normal_.assign(nv, glm::vec3(0.f));
-  {
-    size_t off = 0;
-    for (int f = 0; f < skin.face_count(); ++f) {
-      const int k = skin.face_vertex_counts[f];
-      glm::vec3 nn(0.f);
-      for (int i = 0; i < k; ++i) {
-        const glm::vec3 a = skin.points[skin.face_vertex_indices[off + i]], b = skin.points[skin.face_vertex_indices[off + (i + 1) % k]];
-        nn += glm::vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
-      }
-      for (int i = 0; i < k; ++i) normal_[skin.face_vertex_indices[off + i]] += nn;
-      off += k;
-    }
-    for (int v = 0; v < nv; ++v) {
-      glm::vec3 radial = skin.points[v] - top_;
-      radial.y = 0.f;
-      if (glm::dot(normal_[v], radial) < 0.f) normal_[v] = -normal_[v];
-      const float l = glm::length(normal_[v]);
-      normal_[v] = l > 0.f ? normal_[v] / l : glm::vec3(0.f);
-    }
-  }
+  // How each component of the turn accrues along the sleeve, the skin's height on it, its normals.
+  share_table_ = cumulative_shares(params_);
+  s_ = sleeve_heights(skin, params_, top_, y_cut);
+  normal_ = outward_normals(skin, top_);
 
   // The sternocleidomastoid lines and the skin over them.
   const float th_m = params_.scm_mastoid_angle * kDeg, th_s = params_.scm_sternal_angle * kDeg;
