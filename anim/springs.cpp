@@ -302,6 +302,65 @@ void SpringNetwork::spring_forces(const glm::vec3* pos, int begin, int end) {
   }
 }
 
+// relax's step 3, the contacts: lid/lip pairs, the solids (teeth), then the eyeballs (which win),
+// twice so all settle together; a node pushed out stops (velocity 0) and is marked in contact.
+void SpringNetwork::push_out_of_contacts(const std::vector<SphereContact>& spheres, const std::vector<PairContact>& pairs,
+                                         const std::vector<ConvexContact>& solids) {
+  // Position of vertex v (a free node's current one, or its rest position when fixed).
+  auto at = [&](int v) -> const glm::vec3& { return pos_[index_[v]]; };
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& pc : pairs) {
+      const float sep = glm::dot(at(pc.upper) - at(pc.lower), pc.up);
+      if (sep < pc.gap) {
+        const glm::vec3 push = 0.5f * (pc.gap - sep) * pc.up;
+        if (slot_[pc.upper] >= 0) { pos_[slot_[pc.upper]] += push; vel_[slot_[pc.upper]] = glm::vec3(0.f); contact_[slot_[pc.upper]] = 1; }
+        if (slot_[pc.lower] >= 0) { pos_[slot_[pc.lower]] -= push; vel_[slot_[pc.lower]] = glm::vec3(0.f); contact_[slot_[pc.lower]] = 1; }
+      }
+    }
+    for (const auto& so : solids)
+      for (size_t k = 0; k < so.nodes.size(); ++k)
+        if (const int v = so.nodes[k]; slot_[v] >= 0 && so.push_out(pos_[slot_[v]], so.gaps[k])) {
+          vel_[slot_[v]] = glm::vec3(0.f);
+          contact_[slot_[v]] = 1;
+        }
+    for (const auto& sp : spheres)
+      for (int v : sp.nodes) {
+        if (slot_[v] < 0) continue;
+        glm::vec3& xv = pos_[slot_[v]];
+        const glm::vec3 d = xv - sp.center;
+        const float len = glm::length(d);
+        if (len < sp.radius) {
+          xv = sp.center + (len > 1e-6f ? d / len : glm::vec3(0, 0, 1)) * sp.radius;
+          vel_[slot_[v]] = glm::vec3(0.f);
+          contact_[slot_[v]] = 1;
+        }
+      }
+  }
+}
+
+// relax's serial force pass: every spring's force vector (SIMD over the springs), then the scatter
+// in spring order onto the free nodes' feedback forces, into force_.
+void SpringNetwork::serial_forces(const glm::vec3* pos) {
+  const int F = static_cast<int>(free_.size());
+  const int S = static_cast<int>(springs_.size());
+  const float* kfb = kfb_node_.data();
+  spring_forces(pos, 0, S);
+  glm::vec3* force = force_.data();
+  for (int i = 0; i < F; ++i) force[i] = kfb[i] * (target_[i] - pos[i]);
+  const float* f4 = f4_.data();
+  const int* sa = spring_a_.data();
+  const int* sb = spring_b_.data();
+  const char* skip = skip_.data();
+  for (int si = 0; si < S; ++si) {
+    if (skip[si]) continue;
+    glm::vec3& fa = force[sa[si]];
+    glm::vec3& fb = force[sb[si]];
+    const float x = f4[4 * si], y = f4[4 * si + 1], z = f4[4 * si + 2];
+    fa.x += x; fa.y += y; fa.z += z;
+    fb.x -= x; fb.y -= y; fb.z -= z;
+  }
+}
+
 RelaxStats SpringNetwork::relax(std::vector<glm::vec3>& x, const std::vector<glm::vec3>& anchor,
                                 const std::vector<glm::vec3>& force_disp, const std::vector<SphereContact>& spheres,
                                 const std::vector<PairContact>& pairs, const std::vector<float>& hold,
@@ -343,8 +402,6 @@ RelaxStats SpringNetwork::relax(std::vector<glm::vec3>& x, const std::vector<glm
   for (const auto& so : solids)
     for (int v : so.nodes) note(v);
   std::sort(contact_nodes.begin(), contact_nodes.end());
-  // Position of vertex v (a free node's current one, or its rest position when fixed).
-  auto at = [&](int v) -> const glm::vec3& { return pos_[index_[v]]; };
 
   int calm = 0;
   const float ftol = p_.force_tol * scale, xtol = p_.step_tol * height_;
@@ -360,22 +417,7 @@ RelaxStats SpringNetwork::relax(std::vector<glm::vec3>& x, const std::vector<glm
     // reference's scatter does.
     const bool serial = tbb::this_task_arena::max_concurrency() <= 1 || S < g_min_parallel_springs.load();
     if (serial) {
-      // Every spring's force vector (SIMD over the springs), then the scatter in spring order.
-      spring_forces(pos, 0, S);
-      glm::vec3* force = force_.data();
-      for (int i = 0; i < F; ++i) force[i] = kfb[i] * (target_[i] - pos[i]);
-      const float* f4 = f4_.data();
-      const int* sa = spring_a_.data();
-      const int* sb = spring_b_.data();
-      const char* skip = skip_.data();
-      for (int si = 0; si < S; ++si) {
-        if (skip[si]) continue;
-        glm::vec3& fa = force[sa[si]];
-        glm::vec3& fb = force[sb[si]];
-        const float x = f4[4 * si], y = f4[4 * si + 1], z = f4[4 * si + 2];
-        fa.x += x; fa.y += y; fa.z += z;
-        fb.x -= x; fb.y -= y; fb.z -= z;
-      }
+      serial_forces(pos);
     } else {
       // Spring coefficients from the current positions; the nodes gather them below.
       for_chunks(S, 4096, [&](int b, int e) {
@@ -444,36 +486,7 @@ RelaxStats SpringNetwork::relax(std::vector<glm::vec3>& x, const std::vector<glm
     });
     }
     pos_.swap(next_);  // both hold the fixed nodes' rest positions
-    // 3. Contacts: lid/lip pairs, the solids (teeth), then the eyeballs (which win), twice so
-    //    all settle together.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (const auto& pc : pairs) {
-        const float sep = glm::dot(at(pc.upper) - at(pc.lower), pc.up);
-        if (sep < pc.gap) {
-          const glm::vec3 push = 0.5f * (pc.gap - sep) * pc.up;
-          if (slot_[pc.upper] >= 0) { pos_[slot_[pc.upper]] += push; vel_[slot_[pc.upper]] = glm::vec3(0.f); contact_[slot_[pc.upper]] = 1; }
-          if (slot_[pc.lower] >= 0) { pos_[slot_[pc.lower]] -= push; vel_[slot_[pc.lower]] = glm::vec3(0.f); contact_[slot_[pc.lower]] = 1; }
-        }
-      }
-      for (const auto& so : solids)
-        for (size_t k = 0; k < so.nodes.size(); ++k)
-          if (const int v = so.nodes[k]; slot_[v] >= 0 && so.push_out(pos_[slot_[v]], so.gaps[k])) {
-            vel_[slot_[v]] = glm::vec3(0.f);
-            contact_[slot_[v]] = 1;
-          }
-      for (const auto& sp : spheres)
-        for (int v : sp.nodes) {
-          if (slot_[v] < 0) continue;
-          glm::vec3& xv = pos_[slot_[v]];
-          const glm::vec3 d = xv - sp.center;
-          const float len = glm::length(d);
-          if (len < sp.radius) {
-            xv = sp.center + (len > 1e-6f ? d / len : glm::vec3(0, 0, 1)) * sp.radius;
-            vel_[slot_[v]] = glm::vec3(0.f);
-            contact_[slot_[v]] = 1;
-          }
-        }
-    }
+    push_out_of_contacts(spheres, pairs, solids);
     float smax2 = smax2_free;
     for (int i : contact_nodes) {
       const glm::vec3 d = pos_[i] - step_before_[i];

@@ -147,6 +147,10 @@ class SpringNetwork {
   std::vector<float> f4_;             // per spring, this iteration (serial path): force on end a, x y z 0
   // f4_ and skip_ of springs [begin, end) from `pos` (new indices), SIMD where the CPU has it.
   void spring_forces(const glm::vec3* pos, int begin, int end);
+  // relax's serial force pass (force_ from `pos`) and its contact pass (see springs.cpp).
+  void serial_forces(const glm::vec3* pos);
+  void push_out_of_contacts(const std::vector<SphereContact>& spheres, const std::vector<PairContact>& pairs,
+                            const std::vector<ConvexContact>& solids);
   std::vector<char> contact_, in_contact_set_;
   float k_fb_ = 0.3f;
   float height_ = 200.f;
