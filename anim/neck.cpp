@@ -4,25 +4,18 @@
 #include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/lines.h"
+#include "core/math.h"
 
 namespace mien::anim {
 
 namespace {
-
-constexpr float kPi = 3.14159265358979f;
-constexpr float kDeg = kPi / 180.f;
-
-float smoothstep(float e0, float e1, float x) {
-  const float t = std::clamp((x - e0) / (e1 - e0), 0.f, 1.f);
-  return t * t * (3.f - 2.f * t);
-}
 
 // Rotation by the rotation vector v (angle |v| about v / |v|).
 glm::quat rotvec_quat(const glm::vec3& v) {
@@ -61,64 +54,33 @@ NeckParams parse_neck_params(const std::string& text, const std::string& file) {
       {"scm_half_width", {&p.scm_half_width, 2.f, 40.f}},
       {"scm_thickness", {&p.scm_thickness, 0.f, 30.f}},
       {"scm_active_gain", {&p.scm_active_gain, 0.f, 2.f}}};
-  std::istringstream in(text);
-  std::string line;
-  int n = 0;
   std::set<std::string> seen;
-  auto number = [&](const std::string& raw, const std::string& tok) {
-    const int col = static_cast<int>(raw.find(tok)) + 1;
-    try {
-      size_t pos = 0;
-      const double v = std::stod(tok, &pos);
-      if (pos != tok.size() || !std::isfinite(v)) throw std::invalid_argument("");
-      return std::pair<float, int>(static_cast<float>(v), col);
-    } catch (const std::exception&) {
-      throw InputError(file, n, "'" + tok + "' is not a number", col);
-    }
-  };
-  while (std::getline(in, line)) {
-    ++n;
-    if (auto h = line.find('#'); h != std::string::npos) line.erase(h);
-    std::istringstream ls(line);
-    std::vector<std::string> tok;
-    for (std::string t; ls >> t;) tok.push_back(t);
-    if (tok.empty()) continue;
-    if (tok[0] == "level") {
-      if (tok.size() != 6) throw InputError(file, n, "expected: level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
-      NeckLevel l;
-      l.name = tok[1];
-      float* f[4] = {&l.height, &l.flex_ext, &l.lat_bend, &l.axial};
-      for (int k = 0; k < 4; ++k) {
-        auto [v, col] = number(line, tok[2 + k]);
-        const float hi = k == 0 ? 1.f : 90.f;
-        if (!(v >= 0.f && v <= hi)) {
-          std::ostringstream ss;
-          ss << tok[2 + k] << " is outside 0.." << hi;
-          throw InputError(file, n, ss.str(), col);
-        }
-        *f[k] = v;
-      }
-      if (!p.levels.empty() && l.height <= p.levels.back().height)
-        throw InputError(file, n, "levels must go up the neck (heights increasing)");
-      p.levels.push_back(l);
+  LineReader in(text, file);
+  for (Line l; in.next(l);) {
+    const Token& key = l.next("a key");
+    if (key.text == "level") {
+      if (l.size() != 6) l.fail("expected: level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
+      NeckLevel level;
+      level.name = l.next("NAME").text;
+      level.height = l.real("HEIGHT", 0.f, 1.f);
+      level.flex_ext = l.real("FLEX_EXT", 0.f, 90.f);
+      level.lat_bend = l.real("LAT_BEND", 0.f, 90.f);
+      level.axial = l.real("AXIAL", 0.f, 90.f);
+      if (!p.levels.empty() && level.height <= p.levels.back().height)
+        l.fail("levels must go up the neck (heights increasing)");
+      p.levels.push_back(level);
       continue;
     }
-    if (tok.size() != 2) throw InputError(file, n, "expected: key value, or level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
-    const auto it = keys.find(tok[0]);
-    if (it == keys.end()) throw InputError(file, n, "unknown key '" + tok[0] + "'");
-    if (!seen.insert(tok[0]).second) throw InputError(file, n, "'" + tok[0] + "' given twice");
-    auto [v, col] = number(line, tok[1]);
-    if (!(v >= it->second.lo && v <= it->second.hi)) {
-      std::ostringstream ss;
-      ss << tok[0] << " " << tok[1] << " is outside " << it->second.lo << ".." << it->second.hi;
-      throw InputError(file, n, ss.str(), col);
-    }
-    *it->second.f = v;
+    if (l.size() != 2) l.fail("expected: key value, or level NAME HEIGHT FLEX_EXT LAT_BEND AXIAL");
+    const auto it = keys.find(key.text);
+    if (it == keys.end()) l.fail(key, "unknown key '" + key.text + "'");
+    if (!seen.insert(key.text).second) l.fail(key, "'" + key.text + "' given twice");
+    *it->second.f = l.real(key.text, it->second.lo, it->second.hi);
   }
-  if (p.levels.size() < 2) throw InputError(file, 0, "at least two neck levels are needed");
+  if (p.levels.size() < 2) in.fail_at_end("at least two neck levels are needed");
   float fe = 0.f, lb = 0.f, ax = 0.f;
   for (const auto& l : p.levels) fe += l.flex_ext, lb += l.lat_bend, ax += l.axial;
-  if (!(fe > 0.f && lb > 0.f && ax > 0.f)) throw InputError(file, 0, "every motion (flexion, bending, rotation) needs a level with range");
+  if (!(fe > 0.f && lb > 0.f && ax > 0.f)) in.fail_at_end("every motion (flexion, bending, rotation) needs a level with range");
   return p;
 }
 
@@ -127,6 +89,128 @@ NeckParams load_neck_params(const std::filesystem::path& path) { return parse_ne
 NeckParams default_neck_params() { return load_neck_params(data_file("tables/neck.tsv")); }
 
 NeckRig::NeckRig(const surface::HeadModel& head) : NeckRig(head, default_neck_params()) {}
+
+namespace {
+
+// Cumulative shares: the rate of turn along the sleeve is a trapezoid (eased in over `ease` at
+// the cut and out under the head, so the neck meets the rigid head without a kink), weighted by
+// the column's segments (each level's range spread by a smooth kernel of half-width `spread`) by
+// the fraction `column`; the rest spreads evenly (the skin's sleeve between its two holds).
+std::vector<glm::vec3> cumulative_shares(const NeckParams& params) {
+  constexpr int kSamples = NeckRig::kSamples;
+  std::vector<glm::vec3> table(kSamples + 1);
+  auto kernel = [&](float x, int c) {
+    float sum = 0.f, total = 0.f;
+    for (const auto& l : params.levels) {
+      const float w = c == 0 ? l.axial : c == 1 ? l.flex_ext : l.lat_bend;
+      const float q = (x - l.height) / params.spread;
+      sum += w * (std::fabs(q) < 1.f ? (1.f - q * q) * (1.f - q * q) : 0.f);
+      total += w;
+    }
+    return sum / total;
+  };
+  const float e = params.ease;
+  auto trapezoid = [e](float x) { return e > 0.f ? std::min({1.f, x / e, (1.f - x) / e}) : 1.f; };
+  std::vector<glm::vec3> rate(kSamples + 1);
+  glm::vec3 mean(0.f);
+  for (int i = 0; i <= kSamples; ++i)
+    for (int c = 0; c < 3; ++c) mean[c] += kernel(static_cast<float>(i) / kSamples, c) / (kSamples + 1);
+  for (int i = 0; i <= kSamples; ++i) {
+    const float x = static_cast<float>(i) / kSamples;
+    for (int c = 0; c < 3; ++c)
+      rate[i][c] = trapezoid(x) * ((1.f - params.column) + params.column * kernel(x, c) / std::max(mean[c], 1e-6f));
+  }
+  table[0] = glm::vec3(0.f);
+  for (int i = 1; i <= kSamples; ++i) table[i] = table[i - 1] + 0.5f * (rate[i - 1] + rate[i]);
+  const glm::vec3 total = table.back();
+  for (auto& sh : table) sh /= total;
+  table.back() = glm::vec3(1.f);
+  return table;
+}
+
+std::vector<float> sleeve_heights(const surface::ControlMesh& skin, const NeckParams& params, glm::vec3 top, float y_cut) {
+  const int nv = skin.vertex_count();
+  // Each skin vertex's height along the sleeve: 0 at the cut, 1 on the head's lower boundary (a
+  // surface rising smoothly from just under the chin to the skull base) and above it.
+  float y_chin = top.y - 50.f, z_chin = top.z + 80.f;
+  if (skin.landmarks.count("chin")) {
+    y_chin = skin.points[skin.landmark("chin")].y;
+    z_chin = skin.points[skin.landmark("chin")].z;
+  }
+  // The menton: the lowest skin point of the chin's midline (the mandible's lower border in front).
+  float y_menton = y_chin;
+  for (int v = 0; v < nv; ++v) {
+    const glm::vec3 p = skin.points[v];
+    if (std::fabs(p.x) < 2.f && p.z > z_chin - 25.f && p.y < y_chin && p.y > y_cut + 20.f) y_menton = std::min(y_menton, p.y);
+  }
+  const float y_front = y_menton + params.front_top, z_back = top.z - 70.f, y_back = top.y + 10.f, z_front = top.z + 40.f;
+  // Between the two holds s is harmonic over the skin, each edge conducting as 1/length: along a
+  // meridian it grows with the distance along the skin (the submental plane takes its share of the
+  // turn as well as the throat), and it is smooth round the neck.
+  std::vector<float> s(nv);
+  std::vector<bool> held(nv, false);
+  for (int v = 0; v < nv; ++v) {
+    const glm::vec3 p = skin.points[v];
+    const float y_head = y_front + (y_back - y_front) * smoothstep(z_front, z_back, p.z);
+    s[v] = std::clamp((p.y - y_cut) / std::max(y_head - y_cut, 20.f), 0.f, 1.f);
+    held[v] = s[v] >= 1.f || p.y <= y_cut + 1e-3f;
+  }
+  {
+    std::vector<std::vector<std::pair<int, float>>> nb(nv);
+    size_t off = 0;
+    for (int f = 0; f < skin.face_count(); ++f) {
+      const int k = skin.face_vertex_counts[f];
+      for (int i = 0; i < k; ++i) {
+        const int a = skin.face_vertex_indices[off + i], b = skin.face_vertex_indices[off + (i + 1) % k];
+        const float w = std::pow(std::max(glm::length(skin.points[a] - skin.points[b]), 0.1f), -params.conduct);
+        nb[a].push_back({b, w});
+        nb[b].push_back({a, w});
+      }
+      off += k;
+    }
+    std::vector<int> free_v;
+    for (int v = 0; v < nv; ++v)
+      if (!held[v] && !nb[v].empty()) free_v.push_back(v);
+    std::vector<float> by_height = s;
+    for (int it = 0; it < params.harmonic_iterations; ++it)
+      for (int v : free_v) {
+        float sum = 0.f, wsum = 0.f;
+        for (auto [u, w] : nb[v]) sum += w * s[u], wsum += w;
+        s[v] = sum / wsum;  // each edge is listed twice (both faces): the weights stay in proportion
+      }
+    // Behind the axis the sleeve is upright (the nape, up to the skull base): s goes by height
+    // there, and blends into the harmonic field round the sides.
+    for (int v : free_v) s[v] += (by_height[v] - s[v]) * (1.f - smoothstep(top.z - 20.f, top.z + 20.f, skin.points[v].z));
+  }
+  return s;
+}
+
+// Rest vertex normals (area weighted), turned outward from the neck's axis.
+std::vector<glm::vec3> outward_normals(const surface::ControlMesh& skin, glm::vec3 top) {
+  const int nv = skin.vertex_count();
+  std::vector<glm::vec3> normal(nv, glm::vec3(0.f));
+  size_t off = 0;
+  for (int f = 0; f < skin.face_count(); ++f) {
+    const int k = skin.face_vertex_counts[f];
+    glm::vec3 nn(0.f);
+    for (int i = 0; i < k; ++i) {
+      const glm::vec3 a = skin.points[skin.face_vertex_indices[off + i]], b = skin.points[skin.face_vertex_indices[off + (i + 1) % k]];
+      nn += glm::vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    for (int i = 0; i < k; ++i) normal[skin.face_vertex_indices[off + i]] += nn;
+    off += k;
+  }
+  for (int v = 0; v < nv; ++v) {
+    glm::vec3 radial = skin.points[v] - top;
+    radial.y = 0.f;
+    if (glm::dot(normal[v], radial) < 0.f) normal[v] = -normal[v];
+    const float l = glm::length(normal[v]);
+    normal[v] = l > 0.f ? normal[v] / l : glm::vec3(0.f);
+  }
+  return normal;
+}
+
+}  // namespace
 
 NeckRig::NeckRig(const surface::HeadModel& head, const NeckParams& params) : params_(params) {
   const auto& skin = head.skin;
@@ -142,115 +226,10 @@ NeckRig::NeckRig(const surface::HeadModel& head, const NeckParams& params) : par
   length_ = top_.y - y_cut;
   axis_dir_ = {0.f, 1.f, 0.f};
 
-  // Cumulative shares: the rate of turn along the sleeve is a trapezoid (eased in over `ease` at
-  // the cut and out under the head, so the neck meets the rigid head without a kink), weighted by
-  // the column's segments (each level's range spread by a smooth kernel of half-width `spread`) by
-  // the fraction `column`; the rest spreads evenly (the skin's sleeve between its two holds).
-  share_table_.resize(kSamples + 1);
-  {
-    auto kernel = [&](float x, int c) {
-      float sum = 0.f, total = 0.f;
-      for (const auto& l : params_.levels) {
-        const float w = c == 0 ? l.axial : c == 1 ? l.flex_ext : l.lat_bend;
-        const float q = (x - l.height) / params_.spread;
-        sum += w * (std::fabs(q) < 1.f ? (1.f - q * q) * (1.f - q * q) : 0.f);
-        total += w;
-      }
-      return sum / total;
-    };
-    const float e = params_.ease;
-    auto trapezoid = [e](float x) { return e > 0.f ? std::min({1.f, x / e, (1.f - x) / e}) : 1.f; };
-    std::vector<glm::vec3> rate(kSamples + 1);
-    glm::vec3 mean(0.f);
-    for (int i = 0; i <= kSamples; ++i)
-      for (int c = 0; c < 3; ++c) mean[c] += kernel(static_cast<float>(i) / kSamples, c) / (kSamples + 1);
-    for (int i = 0; i <= kSamples; ++i) {
-      const float x = static_cast<float>(i) / kSamples;
-      for (int c = 0; c < 3; ++c)
-        rate[i][c] = trapezoid(x) * ((1.f - params_.column) + params_.column * kernel(x, c) / std::max(mean[c], 1e-6f));
-    }
-    share_table_[0] = glm::vec3(0.f);
-    for (int i = 1; i <= kSamples; ++i) share_table_[i] = share_table_[i - 1] + 0.5f * (rate[i - 1] + rate[i]);
-    const glm::vec3 total = share_table_.back();
-    for (auto& sh : share_table_) sh /= total;
-    share_table_.back() = glm::vec3(1.f);
-  }
-
-  // Each skin vertex's height along the sleeve: 0 at the cut, 1 on the head's lower boundary (a
-  // surface rising smoothly from just under the chin to the skull base) and above it.
-  float y_chin = top_.y - 50.f, z_chin = top_.z + 80.f;
-  if (skin.landmarks.count("chin")) {
-    y_chin = skin.points[skin.landmark("chin")].y;
-    z_chin = skin.points[skin.landmark("chin")].z;
-  }
-  // The menton: the lowest skin point of the chin's midline (the mandible's lower border in front).
-  float y_menton = y_chin;
-  for (int v = 0; v < nv; ++v) {
-    const glm::vec3 p = skin.points[v];
-    if (std::fabs(p.x) < 2.f && p.z > z_chin - 25.f && p.y < y_chin && p.y > y_cut + 20.f) y_menton = std::min(y_menton, p.y);
-  }
-  const float y_front = y_menton + params_.front_top, z_back = top_.z - 70.f, y_back = top_.y + 10.f, z_front = top_.z + 40.f;
-  // Between the two holds s is harmonic over the skin, each edge conducting as 1/length: along a
-  // meridian it grows with the distance along the skin (the submental plane takes its share of the
-  // turn as well as the throat), and it is smooth round the neck.
-  s_.resize(nv);
-  std::vector<bool> held(nv, false);
-  for (int v = 0; v < nv; ++v) {
-    const glm::vec3 p = skin.points[v];
-    const float y_head = y_front + (y_back - y_front) * smoothstep(z_front, z_back, p.z);
-    s_[v] = std::clamp((p.y - y_cut) / std::max(y_head - y_cut, 20.f), 0.f, 1.f);
-    held[v] = s_[v] >= 1.f || p.y <= y_cut + 1e-3f;
-  }
-  {
-    std::vector<std::vector<std::pair<int, float>>> nb(nv);
-    size_t off = 0;
-    for (int f = 0; f < skin.face_count(); ++f) {
-      const int k = skin.face_vertex_counts[f];
-      for (int i = 0; i < k; ++i) {
-        const int a = skin.face_vertex_indices[off + i], b = skin.face_vertex_indices[off + (i + 1) % k];
-        const float w = std::pow(std::max(glm::length(skin.points[a] - skin.points[b]), 0.1f), -params_.conduct);
-        nb[a].push_back({b, w});
-        nb[b].push_back({a, w});
-      }
-      off += k;
-    }
-    std::vector<int> free_v;
-    for (int v = 0; v < nv; ++v)
-      if (!held[v] && !nb[v].empty()) free_v.push_back(v);
-    std::vector<float> by_height = s_;
-    for (int it = 0; it < params_.harmonic_iterations; ++it)
-      for (int v : free_v) {
-        float sum = 0.f, wsum = 0.f;
-        for (auto [u, w] : nb[v]) sum += w * s_[u], wsum += w;
-        s_[v] = sum / wsum;  // each edge is listed twice (both faces): the weights stay in proportion
-      }
-    // Behind the axis the sleeve is upright (the nape, up to the skull base): s goes by height
-    // there, and blends into the harmonic field round the sides.
-    for (int v : free_v) s_[v] += (by_height[v] - s_[v]) * (1.f - smoothstep(top_.z - 20.f, top_.z + 20.f, skin.points[v].z));
-  }
-
-  // Rest vertex normals (area weighted), turned outward from the neck's axis.
-  normal_.assign(nv, glm::vec3(0.f));
-  {
-    size_t off = 0;
-    for (int f = 0; f < skin.face_count(); ++f) {
-      const int k = skin.face_vertex_counts[f];
-      glm::vec3 nn(0.f);
-      for (int i = 0; i < k; ++i) {
-        const glm::vec3 a = skin.points[skin.face_vertex_indices[off + i]], b = skin.points[skin.face_vertex_indices[off + (i + 1) % k]];
-        nn += glm::vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
-      }
-      for (int i = 0; i < k; ++i) normal_[skin.face_vertex_indices[off + i]] += nn;
-      off += k;
-    }
-    for (int v = 0; v < nv; ++v) {
-      glm::vec3 radial = skin.points[v] - top_;
-      radial.y = 0.f;
-      if (glm::dot(normal_[v], radial) < 0.f) normal_[v] = -normal_[v];
-      const float l = glm::length(normal_[v]);
-      normal_[v] = l > 0.f ? normal_[v] / l : glm::vec3(0.f);
-    }
-  }
+  // How each component of the turn accrues along the sleeve, the skin's height on it, its normals.
+  share_table_ = cumulative_shares(params_);
+  s_ = sleeve_heights(skin, params_, top_, y_cut);
+  normal_ = outward_normals(skin, top_);
 
   // The sternocleidomastoid lines and the skin over them.
   const float th_m = params_.scm_mastoid_angle * kDeg, th_s = params_.scm_sternal_angle * kDeg;
