@@ -76,6 +76,7 @@ HeadMeasures measures(const Anthropometry& t, float sex, unsigned seed, float va
   m.mrd2 = v("mrd2");
   m.lid_crease = v("lid_crease");
   m.brow_limbus = v("brow_limbus");
+  m.brow_peak = v("brow_peak");
   if (m.outer_eye_distance < m.inner_eye_distance + 30.f)
     throw InputError(t.source, 0, "outer eye distance must exceed the inner one by an eye width");
   return m;

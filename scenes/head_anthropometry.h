@@ -30,6 +30,7 @@ struct HeadMeasures {
   float mrd1, mrd2;        // upper / lower lid margin above / below the pupil centre at rest
   float lid_crease;        // upper-lid crease height above the lid margin at mid-pupil
   float brow_limbus;       // lower edge of the eyebrow above the lower corneal limbus at mid-pupil
+  float brow_peak;         // the brow's peak: fraction of the eye width (en-ex) out from the inner canthus
 };
 
 // Mixes male/female by params.sex and scales each value by a factor in [0.95, 1.05] hashed from

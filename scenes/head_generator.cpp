@@ -144,6 +144,11 @@ class Builder {
   // crossed, whatever the ray casting did in a narrow groove.
   void separate_halves(Patch& P, float min_gap);
   void build_faces_and_parts();
+  // Lays the three grid rows over the eye patch's top row along the eyebrow's lower border,
+  // centre line and upper border (brow_band()), so the band's arch, peak and thinning tail are
+  // drawn by the cage's edges rather than rounded to whole rows; the two rows above ease back to
+  // the regular grid, and beyond the band's ends every row returns to its place.
+  void snap_brow_rows(int j_base);
   void compact_and_finish(std::vector<Patch*> patches);
   int nearest_vertex(const std::function<bool(const glm::vec3&)>& keep, const std::function<float(const glm::vec3&)>& cost) const;
   Part classify(const glm::vec3& c) const;
@@ -207,6 +212,39 @@ void Builder::separate_halves(Patch& P, float min_gap) {
     const glm::vec3 mid = 0.5f * (up + lo);
     up = {up.x, mid.y + 0.5f * want, mid.z};
     lo = {lo.x, mid.y - 0.5f * want, mid.z};
+  }
+}
+
+void Builder::snap_brow_rows(int j_base) {
+  if (j_base + 6 >= NR) return;
+  const float x0 = L.eye_inner_x - 3.f, x1 = L.eye_outer_x + 7.f;
+  for (int i = 0; i < NC; ++i) {
+    const glm::vec3 p0 = m.points[gid[j_base + 1][i]];
+    if (p0.z < 40.f) continue;
+    const float ax = std::fabs(p0.x);
+    const float w = smoothstep(x0 - 7.f, x0, ax) * (1.f - smoothstep(x1, x1 + 9.f, ax));
+    if (w <= 0.f) continue;
+    const BrowBand b = brow_band(L, std::clamp(ax, x0, x1));
+    const float floor_y = m.points[gid[j_base][i]].y + 1.f;
+    const float lower = std::max(b.centre - b.half, floor_y);
+    const float upper = std::max(b.centre + b.half, lower + 1.5f);
+    const float top = m.points[gid[j_base + 6][i]].y;
+    const float want[5] = {lower, 0.5f * (lower + upper), upper, upper + (top - upper) / 3.f, upper + 2.f * (top - upper) / 3.f};
+    for (int k = 0; k < 5; ++k) {
+      const int v = gid[j_base + 1 + k][i];
+      const glm::vec3 p = m.points[v];
+      const float y = p.y + w * (want[k] - p.y);
+      // Along the column (its theta), the phi whose skin point lies at height y (bisection: the
+      // height grows with phi between the rows j_base and j_base + 6).
+      const float th = par[v].x;
+      float lo = par[gid[j_base][i]].y, hi = par[gid[j_base + 6][i]].y;
+      for (int it = 0; it < 24; ++it) {
+        const float mid = 0.5f * (lo + hi);
+        (S.hit_angles(th, mid).y < y ? lo : hi) = mid;
+      }
+      par[v] = {th, 0.5f * (lo + hi)};
+      m.points[v] = S.hit_angles(th, par[v].y);
+    }
   }
 }
 
@@ -283,6 +321,7 @@ surface::HeadModel Builder::build(const surface::HeadParams& params) {
   re.i0 = std::max(re.i0, 2);
   if ((re.i1 - re.i0) % 2) ++re.i1;
   if ((re.j1 - re.j0) % 2) ++re.j1;
+  snap_brow_rows(re.j1);
   // Lid margin: an almond, upper lid higher and peaking medially, outer corner a little higher.
   auto eye_inner_left = [&](float psi, float, float) {
     const float c = std::cos(psi), sn = std::sin(psi);

@@ -259,6 +259,138 @@ TEST(HeadProportions, BrowsSitAboveTheLimbusAsMeasured) {
 }
 
 
+// The eyebrow's band seen from the front: per 1 mm column of x, its lower and upper border.
+struct BrowColumn { float lower = 1e9f, upper = -1e9f; bool any() const { return lower < upper; } };
+bool brow_part(Part p) { return p == Part::Brow; }
+// Columns of 1 mm (keyed by floor(x)) of the left brow rasterised from the front: per column the
+// lowest and highest point of the band (the middle 0.1 mm strip of the column).
+const std::map<int, BrowColumn>& brow_columns() {
+  static const std::map<int, BrowColumn> out = [] {
+    std::map<int, BrowColumn> cols;
+    Depth d(35.f, 20.f, 32.f, 18.f);
+    d.raster(skin(), 40.f, brow_part);
+    for (int i = 0; i < d.nx; ++i) {
+      const float x = d.x0 + (i + 0.5f) * d.step;
+      if (std::fabs(x - (std::floor(x) + 0.5f)) > 0.06f) continue;
+      BrowColumn c;
+      for (int j = 0; j < d.ny; ++j)
+        if (d.cell(i, j) > -1e30f) {
+          const float y = d.y0 + (j + 0.5f) * d.step;
+          c.lower = std::min(c.lower, y);
+          c.upper = std::max(c.upper, y);
+        }
+      if (c.any()) cols[static_cast<int>(std::floor(x))] = c;
+    }
+    return cols;
+  }();
+  return out;
+}
+
+TEST(HeadProportions, BrowsPeakLaterallyAndTheTailDoesNotDroop) {
+  // Roth & Metzinger 2003 (anthropometry brow_peak): the arch's peak lies brow_peak of the eye
+  // width out from the inner canthus, lateral to the lateral limbus; the head over the inner
+  // canthus is the thickest part, the tail thins and ends no lower than the head (a tail below
+  // the head is the sad brow).
+  const auto& cols = brow_columns();
+  const EyeView& e = eye();
+  const float en = at("eye_l.inner").x, ex = at("eye_l.outer").x;
+  auto col = [&](float x) {
+    const auto it = cols.find(static_cast<int>(std::floor(x)));
+    return it == cols.end() ? BrowColumn{} : it->second;
+  };
+  ASSERT_FALSE(cols.empty());
+  // Medial end: within a few millimetres of the inner canthus.
+  const float medial = static_cast<float>(cols.begin()->first);
+  EXPECT_NEAR(medial, en, 5.f);
+  // Peak: the highest lower border (the smoothed band: columns' mean over 3 mm).
+  float peak_x = 0.f, peak_y = -1e9f;
+  for (float x = en; x <= ex + 4.f; x += 1.f) {
+    float y = 0.f;
+    int n = 0;
+    for (float d : {-1.f, 0.f, 1.f})
+      if (col(x + d).any()) { y += col(x + d).lower; ++n; }
+    if (n == 3 && y / n > peak_y) { peak_y = y / n; peak_x = x + 0.5f; }
+  }
+  const float frac = (peak_x - en) / (ex - en);
+  const BrowColumn head = col(en + 1.f), tail = col(ex + 4.f);
+  ASSERT_TRUE(head.any());
+  ASSERT_TRUE(tail.any());
+  std::printf("brow: head %.1f mm tall at x %.0f, peak %.2f of the eye width out (lateral limbus %.2f), %.1f mm over the head; tail %.1f mm tall, %+.1f mm over the head\n",
+              head.upper - head.lower, en + 1.f, frac, (e.c.x + e.iris_r - en) / (ex - en), peak_y - head.lower, tail.upper - tail.lower,
+              tail.lower - head.lower);
+  // (the cage's columns stand 5-7 mm apart there, so the peak lands on one of them)
+  EXPECT_NEAR(frac, mean("brow_peak"), 0.25f);
+  EXPECT_GT(peak_x, e.c.x + e.iris_r);  // lateral to the lateral limbus
+  EXPECT_LT(peak_x, ex + 1.f);          // not past the lateral canthus
+  EXPECT_GT(peak_y - head.lower, 1.5f);  // an arch, not a bar
+  EXPECT_LT(peak_y - head.lower, 6.f);
+  EXPECT_GE(tail.lower, head.lower - 0.5f);  // the tail no lower than the head
+  EXPECT_GT(head.upper - head.lower, 1.4f * (tail.upper - tail.lower));  // thick head, thin tail
+}
+
+// Cheek sections: the skin's outermost point from the head's vertical axis (x = 0, z = 5) at
+// azimuth theta, per 1 mm of height from y = -110 to 0 (rays cast against the refined mesh).
+std::map<int, float> cheek_section(float theta_deg) {
+  const float th = theta_deg * 3.14159265f / 180.f;
+  const glm::vec3 d{std::sin(th), 0.f, std::cos(th)};
+  const RefinedMesh& s = skin();
+  std::vector<size_t> tris;
+  for (size_t t = 0; t < s.triangle_count(); ++t) {
+    const glm::vec3 a = s.P[s.indices[3 * t]];
+    if (a.x > 0.f && a.z > 0.f && a.y < 5.f && a.y > -115.f) tris.push_back(t);
+  }
+  std::map<int, float> out;
+  for (int y = -110; y <= 0; ++y) {
+    const glm::vec3 o{0.f, static_cast<float>(y) + 0.5f, 5.f};
+    float best = -1.f;
+    for (size_t t : tris) {
+      const glm::vec3 a = s.P[s.indices[3 * t]], b = s.P[s.indices[3 * t + 1]], c = s.P[s.indices[3 * t + 2]];
+      const glm::vec3 e1 = b - a, e2 = c - a, pv = glm::cross(d, e2);
+      const float det = glm::dot(e1, pv);
+      if (std::fabs(det) < 1e-9f) continue;
+      const glm::vec3 tv = o - a;
+      const float u = glm::dot(tv, pv) / det;
+      if (u < 0.f || u > 1.f) continue;
+      const glm::vec3 qv = glm::cross(tv, e1);
+      const float v = glm::dot(d, qv) / det;
+      if (v < 0.f || u + v > 1.f) continue;
+      best = std::max(best, glm::dot(e2, qv) / det);
+    }
+    if (best > 0.f) out[y] = best;
+  }
+  return out;
+}
+
+TEST(HeadProportions, CheeksAreFullBetweenTheCheekboneAndTheJawLine) {
+  // A young adult's malar and buccal soft tissue is convex from the zygoma down to the jaw line,
+  // with no hollow or step at rest. In vertical sections through the cheek, the skin between the
+  // cheekbone's prominence and the lower cheek beside the chin (15 mm below the mouth corner)
+  // nowhere lies behind the straight line joining them.
+  const float y_low = at("mouth.corner_l").y - 15.f;
+  for (float theta : {40.f, 46.f, 52.f, 58.f}) {
+    const auto sec = cheek_section(theta);
+    int yz = 0;
+    float rz = -1e9f;
+    for (auto [y, r] : sec)
+      if (y > -30 && y < -10 && r > rz) { rz = r; yz = y; }
+    ASSERT_FALSE(sec.empty()) << theta;
+    const auto lo = sec.lower_bound(std::max(static_cast<int>(std::floor(y_low)), sec.begin()->first + 8));
+    ASSERT_NE(lo, sec.end()) << theta;
+    float worst = -1e9f;
+    int at_y = 0, n = 0;
+    for (auto [y, r] : sec) {
+      if (y >= yz || y <= lo->first) continue;
+      const float chord = rz + (lo->second - rz) * static_cast<float>(y - yz) / static_cast<float>(lo->first - yz);
+      ++n;
+      if (chord - r > worst) { worst = chord - r; at_y = y; }
+    }
+    std::printf("cheek at %.0f deg: zygoma y %d, lower cheek y %d, deepest %.2f mm behind the chord at y %d\n", theta, yz, lo->first, worst, at_y);
+    EXPECT_GT(n, 20) << theta;
+    EXPECT_LT(worst, 0.3f) << "at " << theta << " deg, y " << at_y;
+  }
+}
+
+
 // --- Cranium, thirds, ears, rest surface ----------------------------------------------------
 
 // Lowest midline point of the soft-tissue chin (the "chin" landmark is the pogonion, the most

@@ -46,6 +46,8 @@ const std::map<std::string, Key>& scalar_keys() {
       {"brow_arch", {&HeadSculpt::brow_arch, 0.f, 8.f}},
       {"brow_height", {&HeadSculpt::brow_height, 4.f, 20.f}},
       {"brow_thickness", {&HeadSculpt::brow_thickness, 1.f, 8.f}},
+      {"cheek_fullness", {&HeadSculpt::cheek_fullness, 0.f, 30.f}},
+      {"brow_tail_rise", {&HeadSculpt::brow_tail_rise, -3.f, 6.f}},
       {"nostril_depth", {&HeadSculpt::nostril_depth, 0.f, 8.f}},
       {"glabella_height", {&HeadSculpt::glabella_height, 0.f, 25.f}},
       {"cranium_breadth_offset", {&HeadSculpt::cranium_breadth_offset, -15.f, 15.f}},

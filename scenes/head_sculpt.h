@@ -40,6 +40,8 @@ struct HeadSculpt {
   float brow_height = 9.f;           // brow ridge (supraorbital rim) centre above the nasion
   float brow_arch = 2.f;             // rise of the eyebrow band at its peak over its ends
   float brow_thickness = 4.6f;       // half-height of the eyebrow band at its head
+  float cheek_fullness = 16.f;       // radius of the malar-buccal soft-tissue mass under the cheekbone
+  float brow_tail_rise = 0.5f;       // the tail's lower border over the head's
   float glabella_height = 7.f;       // the glabella's form above the nasion
   float cranium_breadth_offset = 0.f;  // cranium half-breadth over the anthropometric one
   float jaw_back = -10.f;            // z of the ramus's back border

@@ -76,6 +76,7 @@ HeadLayout head_layout(const HeadMeasures& m, const surface::HeadParams& params,
   L.mrd2 = m.mrd2;
   L.lid_crease = m.lid_crease;
   L.brow_limbus = m.brow_limbus;
+  L.brow_peak = m.brow_peak;
   L.iris_r = iris_radius(L.eye_radius);
   // The eyebrow band (brow_band()) is placed so its lower edge at the mid-pupil line lies
   // brow_limbus above the lower limbus.
@@ -97,13 +98,30 @@ HeadLayout head_layout(const HeadMeasures& m, const surface::HeadParams& params,
 }
 
 BrowBand brow_band(const HeadLayout& L, float ax) {
-  const float x0 = L.eye_inner_x - 5.f, x1 = L.eye_outer_x + 3.f;
-  const float t = (ax - x0) / (x1 - x0);
-  const float u = (t - 0.62f) / 0.62f;
+  // The eyebrow seen from the front (Roth & Metzinger 2003; Sclafani & Jung 2010; anthropometry
+  // brow_peak): the head starts over the inner canthus, the lower border rises to the peak
+  // (brow_peak of the eye width out from the inner canthus, between the lateral limbus and the
+  // lateral canthus) and falls from there to the tail, which ends beyond the lateral canthus no
+  // lower than the head (brow_tail_rise over it). The head is the thickest part; the band thins
+  // toward the peak and more toward the tail. y_brow is the head's centre line.
+  const HeadSculpt& S = L.sculpt;
+  const float ew = L.eye_outer_x - L.eye_inner_x;
+  const float x0 = L.eye_inner_x - 3.f, xp = L.eye_inner_x + L.brow_peak * ew, x1 = L.eye_outer_x + 7.f;
+  const float h0 = S.brow_thickness, hp = 0.8f * S.brow_thickness, h1 = 0.42f * S.brow_thickness;
   BrowBand b;
-  b.t = t;
-  b.centre = L.y_brow + L.sculpt.brow_arch * (1.f - u * u) - 0.5f * L.sculpt.brow_arch + 0.5f;
-  b.half = L.sculpt.brow_thickness * (1.f - 0.4f * std::clamp(t, 0.f, 1.f));
+  b.t = (ax - x0) / (x1 - x0);
+  float lower, half;  // lower border over the head's lower border, and half-height
+  if (ax <= xp) {
+    const float u = std::clamp((ax - x0) / (xp - x0), 0.f, 1.f);
+    lower = S.brow_arch * std::sin(0.5f * 3.14159265f * u);
+    half = h0 + (hp - h0) * u;
+  } else {
+    const float u = std::clamp((ax - xp) / (x1 - xp), 0.f, 1.f);
+    lower = S.brow_tail_rise + (S.brow_arch - S.brow_tail_rise) * std::cos(0.5f * 3.14159265f * u);
+    half = hp + (h1 - hp) * u;
+  }
+  b.half = half;
+  b.centre = L.y_brow - h0 + lower + half;
   return b;
 }
 
@@ -239,6 +257,12 @@ float HeadShape::field(const glm::vec3& P) const {
     const float y_fade = L.y_menton - 10.f + S.neck_rise * smoothstep(0.f, -40.f, p.z);
     n += std::max(0.f, p.y - y_fade) * 1.2f;
     f = smin(f, n, 14.f);
+  }
+  // Malar and buccal soft tissue: the young cheek is convex from under the cheekbone down to the
+  // jaw line (no hollow below the zygoma), a soft mass over the buccal space beside the mouth.
+  if (S.cheek_fullness > 0.f) {
+    const float a = 44.f * 3.14159265f / 180.f, rc = 78.f - S.cheek_fullness;
+    f = smin(f, ellipsoid(p, {rc * std::sin(a), L.y_stomion + 22.f, 5.f + rc * std::cos(a)}, {S.cheek_fullness, 30.f, S.cheek_fullness}), 14.f);
   }
   // Cheekbones, sagging a little with age; jowls appear with age.
   f = smin(f, ellipsoid(p, {L.cheek_half_width - 17.f, -16.f - 3.f * aged, 50.f}, {15.f, 10.f, S.cheekbone_depth}), S.cheekbone_blend);

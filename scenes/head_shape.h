@@ -19,6 +19,7 @@ struct HeadLayout {
   float y_brow;                    // eyebrow band's centre line (its ends; it arches above)
   float y_brow_ridge;              // brow ridge (supraorbital rim) centre
   float mrd1, mrd2, lid_crease, brow_limbus;  // eyes and brows (anthropometry)
+  float brow_peak = 0.9f;          // brow peak's x as a fraction of the eye width from the inner canthus
   float iris_r = 5.9f;
   float eye_inner_x, eye_outer_x;  // canthi, left side (+x); mirrored for the right
   glm::vec3 eye_center;            // left eyeball centre
