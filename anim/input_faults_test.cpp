@@ -10,20 +10,14 @@
 #include "anim/springs.h"
 #include "anim/utterance.h"
 #include "core/error.h"
+#include "core/testing.h"
 #include "scenes/head_generator.h"
 #include "core/files.h"
 
 namespace mien::anim {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using mien::testing::error_of;
 
 TEST(InputFaults, AnUnsetRuleSettingNamesTheRuleFiles) {
   RuleSet set;

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "core/error.h"
+#include "core/testing.h"
 #include "scenes/head_ageing.h"
 #include "scenes/head_anthropometry.h"
 #include "scenes/head_sculpt.h"
@@ -12,14 +13,7 @@
 namespace mien::scenes {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using mien::testing::error_of;
 
 TEST(TextFormats, AnthropometryErrorsNameTheColumn) {
   auto err = [](const std::string& t) { return error_of([&] { (void)parse_anthropometry(t, "a.tsv"); }); };
