@@ -144,7 +144,7 @@ TEST(Adaptive, MeanMatchesAHighSppReference) {
 TEST(Adaptive, EveryPixelStopsOnItsOwnErrorToo) {
   // A pixel stops only when both its own estimate and its 3x3 window's are below T (or at the
   // cap): read back from the variance layer (the same sample variance the test uses), each
-  // pixel's own relative standard error sqrt(mean_c s_c^2 / n) / level is below T. The window
+  // pixel's own error sqrt(mean_c s_c^2 / n / error_norm2(level)) is below T. The window
   // mean alone let a noisy pixel beside quiet ones (the skin's edge against the dome) stop with
   // up to 3 T, and the frame must have such pixels for this to test anything.
   const Scene s = head_scene();
@@ -164,7 +164,7 @@ TEST(Adaptive, EveryPixelStopsOnItsOwnErrorToo) {
       v += var[i * 3 + c] / 3.0;
     }
     // The beauty layer is half: its level differs from the renderer's double sums by ~1e-3.
-    const double e = std::sqrt(v / spp[i]) / std::max(level, 0.02);
+    const double e = std::sqrt(v / spp[i] / error_norm2(level));
     worst = std::max(worst, e);
     ++tested;
     edge += beauty[i * 4 + 3] > 0.f && beauty[i * 4 + 3] < 1.f;
@@ -172,6 +172,53 @@ TEST(Adaptive, EveryPixelStopsOnItsOwnErrorToo) {
   ASSERT_GT(tested, 1000);
   ASSERT_GT(edge, 20);
   EXPECT_LT(worst, 0.06 * 1.01);
+}
+
+TEST(Adaptive, ErrorIsWeightedLikeTheDisplay) {
+  // T is the relative error at middle grey; the allowed relative error grows as 1/sqrt(level)
+  // below it and shrinks above (the display encodes scene light close to a square root), down to
+  // the black level, below which every pixel counts as black.
+  auto relative = [](double level) { return std::sqrt(error_norm2(level)) / level; };
+  EXPECT_NEAR(relative(kMiddleGrey), 1.0, 1e-12);
+  EXPECT_NEAR(relative(kMiddleGrey / 4), 2.0, 1e-12);
+  EXPECT_NEAR(relative(kMiddleGrey * 4), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(error_norm2(kBlackLevel / 10), error_norm2(kBlackLevel));
+  EXPECT_DOUBLE_EQ(error_norm2(0.0), error_norm2(kBlackLevel));
+}
+
+TEST(Adaptive, DarkPixelsStopAtAHigherRelativeErrorThanBrightOnes) {
+  // On the head frame, the stopped pixels' relative errors follow the display weighting: the
+  // darker half of the covered pixels (below middle grey) stops at a larger relative error than
+  // the brighter half, by about the square root of their levels' ratio; relative error (the
+  // former measure) would stop both at about T.
+  const Scene s = head_scene();
+  RenderSettings rs = adaptive(40, 0.06f, 8, 1024);
+  rs.variance_layer = true;
+  const Image img = render_frame(s, rs);
+  const auto& spp = img.find("spp")->pixels;
+  const auto& var = img.find("variance")->pixels;
+  const auto& beauty = img.find("beauty")->pixels;
+  double rel[2] = {0, 0}, lev[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (size_t i = 0; i < spp.size(); ++i) {
+    if (spp[i] >= 1024.f || spp[i] <= 8.f || beauty[i * 4 + 3] < 1.f) continue;
+    double level = 0, v = 0;
+    for (size_t c = 0; c < 3; ++c) {
+      level += beauty[i * 4 + c] / 3.0;
+      v += var[i * 3 + c] / 3.0;
+    }
+    if (level < 2 * kBlackLevel) continue;
+    const int k = level < kMiddleGrey ? 0 : 1;
+    rel[k] += std::sqrt(v / spp[i]) / level;
+    lev[k] += level;
+    ++count[k];
+  }
+  ASSERT_GT(count[0], 100);
+  ASSERT_GT(count[1], 100);
+  const double dark = rel[0] / count[0], bright = rel[1] / count[1];
+  const double expected = std::sqrt((lev[1] / count[1]) / (lev[0] / count[0]));
+  EXPECT_GT(dark / bright, 1.0 + 0.5 * (expected - 1.0)) << "dark " << dark << " bright " << bright;
+  EXPECT_LT(dark / bright, 1.0 + 1.5 * (expected - 1.0)) << "dark " << dark << " bright " << bright;
 }
 
 TEST(Adaptive, VarianceLayerPredictsTheSpreadBetweenSeeds) {

@@ -89,8 +89,8 @@ RenderBench bench_render(const Scene& scene, const RenderSettings& settings) {
 
 namespace {
 
-// Sum over pixels of sum_c (x - y)(x - z) / level^2, the level the pilots' mean (over channels,
-// at least 0.02). For x independent of y and z, and y, z unbiased, its expectation is x's
+// Sum over pixels of sum_c (x - y)(x - z) / error_norm2(level) (the target's own measure,
+// render/renderer.h), the level the pilots' mean over channels. For x independent of y and z, and y, z unbiased, its expectation is x's
 // variance term; with y = z = the other pilot it is twice the pilot's.
 double rel_sum(const Image& x, const Image& y, const Image& z, const Image& p1, const Image& p2) {
   const auto& px = x.find("beauty")->pixels;
@@ -106,16 +106,15 @@ double rel_sum(const Image& x, const Image& y, const Image& z, const Image& p1, 
       level += 0.5 * (static_cast<double>(pa[k]) + pb[k]) / 3.0;
       d2 += (static_cast<double>(px[k]) - py[k]) * (static_cast<double>(px[k]) - pz[k]);
     }
-    level = std::max(level, 0.02);
-    sum += d2 / (level * level);
+    sum += d2 / error_norm2(level);
   }
   return sum;
 }
 
-// Per pixel, the relative variance of one sample: mean_c Var(x_c) / level^2, with Var the mean
-// of the two pilots' own unbiased sample variances (their "variance" layers: 2 (pilot_spp - 1)
-// degrees of freedom per channel) and the level their mean over R, G, B (at least 0.02, the
-// renderer's black level). Not pooled over neighbours: pooling carried the face's variance onto
+// Per pixel, the variance of one sample in the target's measure: mean_c Var(x_c) /
+// error_norm2(level) (render/renderer.h), with Var the mean of the two pilots' own unbiased
+// sample variances (their "variance" layers: 2 (pilot_spp - 1) degrees of freedom per channel)
+// and the level their mean over R, G, B. Not pooled over neighbours: pooling carried the face's variance onto
 // the dome pixels beside the silhouette, whose few samples then counted as large errors.
 std::vector<double> per_sample_rel_var(const Image& p1, const Image& p2) {
   const auto& pa = p1.find("beauty")->pixels;
@@ -129,8 +128,7 @@ std::vector<double> per_sample_rel_var(const Image& p1, const Image& p2) {
       level += 0.5 * (static_cast<double>(pa[i * 4 + c]) + pb[i * 4 + c]) / 3.0;
       var += 0.5 * (static_cast<double>(va[i * 3 + c]) + vb[i * 3 + c]) / 3.0;
     }
-    level = std::max(level, 0.02);
-    r[i] = var / (level * level);
+    r[i] = var / error_norm2(level);
   }
   return r;
 }

@@ -60,18 +60,37 @@ EmbreeScene::EmbreeScene(const Scene& scene, bool high_quality) : meshes_(&scene
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(scene_, high_quality ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
 
+  // Each geometry is an Embree quad mesh: two triangles of a subdivided quad (consecutive, sharing
+  // their first-to-last diagonal: (a,b,c), (a,c,d)) become one quad (b,c,d,a), which Embree splits
+  // along the same diagonal, so the surface is exactly the triangles'; any other triangle is a
+  // quad with its last vertex repeated (Embree's documented encoding). Quads halve the primitive
+  // count and Embree intersects them in fours, faster than the same surface as triangles.
   auto add_triangles = [&](int mesh_index, const surface::RefinedMesh& m,
-                           std::vector<std::uint32_t> tris, unsigned mask) {
+                           const std::vector<std::uint32_t>& tris, unsigned mask) {
     if (tris.empty()) return;
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const auto corner = [&](std::uint32_t t, int k) { return m.indices[t * 3 + static_cast<size_t>(k)]; };
+    std::vector<std::uint32_t> pair_of;  // 2 per quad: its triangles, the second kNoTriangle
+    std::vector<std::uint32_t> quads;    // 4 per quad
+    for (size_t i = 0; i < tris.size(); ++i) {
+      const std::uint32_t t = tris[i];
+      const std::uint32_t a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
+      if (i + 1 < tris.size() && corner(tris[i + 1], 0) == a && corner(tris[i + 1], 1) == c) {
+        quads.insert(quads.end(), {b, c, corner(tris[i + 1], 2), a});
+        pair_of.insert(pair_of.end(), {t, tris[i + 1]});
+        ++i;
+      } else {
+        quads.insert(quads.end(), {a, b, c, c});
+        pair_of.insert(pair_of.end(), {t, kNoTriangle});
+      }
+    }
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_QUAD);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                           m.P.size()));
     std::memcpy(v, m.P.data(), m.P.size() * sizeof(glm::vec3));
     auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), tris.size()));
-    for (size_t i = 0; i < tris.size(); ++i)
-      for (int k = 0; k < 3; ++k) idx[i * 3 + static_cast<size_t>(k)] = m.indices[tris[i] * 3 + static_cast<size_t>(k)];
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(std::uint32_t), quads.size() / 4));
+    std::memcpy(idx, quads.data(), quads.size() * sizeof(std::uint32_t));
     rtcSetGeometryMask(g, mask);
     if (high_quality) rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
     rtcCommitGeometry(g);
@@ -79,8 +98,8 @@ EmbreeScene::EmbreeScene(const Scene& scene, bool high_quality) : meshes_(&scene
     rtcReleaseGeometry(g);
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id].mesh = mesh_index;
-    geometries_[id].tris = std::move(tris);
-    triangles_ += geometries_[id].tris.size();
+    geometries_[id].tris = std::move(pair_of);
+    triangles_ += tris.size();
   };
 
   for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
@@ -94,7 +113,7 @@ EmbreeScene::EmbreeScene(const Scene& scene, bool high_quality) : meshes_(&scene
       const unsigned shadow = part == surface::Part::Cornea ? 0u : kMaskShadow;
       groups[kMaskVisible | kMaskSurface | shadow | walk_mask(part)].push_back(t);
     }
-    for (auto& [mask, tris] : groups) add_triangles(static_cast<int>(mi), m, std::move(tris), mask);
+    for (const auto& [mask, tris] : groups) add_triangles(static_cast<int>(mi), m, tris, mask);
   }
 
   if (scene.brows_as_curves) hair_ = grow_hair(scene.meshes, scene.skin);
@@ -166,9 +185,24 @@ bool EmbreeScene::intersect(const Ray& ray, float t_near, float t_far, SurfaceHi
     return true;
   }
   const surface::RefinedMesh& m = (*meshes_)[static_cast<size_t>(g.mesh)];
-  const std::uint32_t tri = g.tris[rh.hit.primID];
+  // Back from the quad's (u, v) to the hit triangle and its barycentrics (w, u, v) of corners
+  // (i0, i1, i2): the quad (b,c,d,a) of triangles (a,b,c), (a,c,d) is Embree's pair (v0,v1,v3),
+  // (v2,v3,v1), parametrised p = v0 + u (v1 - v0) + v (v3 - v0) on the first and
+  // p = v2 + (1 - u) (v3 - v2) + (1 - v) (v1 - v2) on the second (u + v > 1).
+  const std::uint32_t second = g.tris[2 * size_t{rh.hit.primID} + 1];
+  std::uint32_t tri;
+  float u, v, w;
+  if (second == kNoTriangle) {  // (a,b,c,c)
+    tri = g.tris[2 * size_t{rh.hit.primID}];
+    u = rh.hit.u; v = rh.hit.v; w = 1.f - u - v;
+  } else if (rh.hit.u + rh.hit.v <= 1.f) {  // (a,b,c): a = v3, b = v0, c = v1
+    tri = g.tris[2 * size_t{rh.hit.primID}];
+    w = rh.hit.v; u = 1.f - rh.hit.u - rh.hit.v; v = rh.hit.u;
+  } else {  // (a,c,d): a = v3, c = v1, d = v2
+    tri = second;
+    w = 1.f - rh.hit.u; u = 1.f - rh.hit.v; v = rh.hit.u + rh.hit.v - 1.f;
+  }
   const std::uint32_t i0 = m.indices[tri * 3], i1 = m.indices[tri * 3 + 1], i2 = m.indices[tri * 3 + 2];
-  const float u = rh.hit.u, v = rh.hit.v, w = 1.f - u - v;
   h.part = m.tri_parts[tri];
   if (!m.N.empty()) {
     const glm::vec3 n = w * m.N[i0] + u * m.N[i1] + v * m.N[i2];

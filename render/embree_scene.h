@@ -63,8 +63,9 @@ class EmbreeScene {
  private:
   struct Geometry {
     int mesh = -1;                    // index into meshes_, or -1 for hair
-    std::vector<std::uint32_t> tris;  // primID -> triangle of the mesh
+    std::vector<std::uint32_t> tris;  // primID -> its two triangles of the mesh (2 per quad)
   };
+  static constexpr std::uint32_t kNoTriangle = ~std::uint32_t{0};
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   const std::vector<surface::RefinedMesh>* meshes_;

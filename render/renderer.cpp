@@ -106,20 +106,13 @@ glm::dvec3 sample_variance(const PixelAccum& a) {
   return glm::max((a.sum_sq - n * mean * mean) / (n - 1.0), glm::dvec3(0.0));
 }
 
-// Adaptive sampling's error estimate (see renderer.h): the standard error of the pixel's mean,
-// sqrt(mean_c s_c^2 / n) with s_c^2 the unbiased sample variance of its n samples in channel c.
-// Radiance (mean over R, G, B, ACEScg) below which a pixel counts as black for the relative
-// error, so near-black pixels are not sampled to a relative precision no one can see.
-constexpr float kBlackLevel = 0.02f;
-
-// The squared relative standard error of the pixel's mean: mean_c s_c^2 / n / level^2, with
-// level = max(mean_c I_c, black level).
-float pixel_rel_error2(const PixelAccum& a) {
+// Adaptive sampling's squared error estimate (see renderer.h): mean_c s_c^2 / n / error_norm2(level),
+// with s_c^2 the unbiased sample variance of the pixel's n samples in channel c.
+float pixel_error2(const PixelAccum& a) {
   const double n = a.n;
   const glm::dvec3 mean = glm::dvec3(a.sum.beauty) / n;
   const glm::dvec3 var = sample_variance(a);
-  const double level = std::max((mean.x + mean.y + mean.z) / 3.0, static_cast<double>(kBlackLevel));
-  return static_cast<float>((var.x + var.y + var.z) / 3.0 / n / (level * level));
+  return static_cast<float>((var.x + var.y + var.z) / 3.0 / n / error_norm2((mean.x + mean.y + mean.z) / 3.0));
 }
 
 // A tile's pixel rectangle [x0, x1) x [y0, y1).
@@ -203,14 +196,14 @@ class TileSampler {
     take_all(t, acc, rays);
     for (;;) {
       for (size_t i = 0; i < acc.size(); ++i)
-        if (acc[i].active) err[i] = pixel_rel_error2(acc[i]);
+        if (acc[i].active) err[i] = pixel_error2(acc[i]);
       bool any = false;
       for (int ty = 0; ty < th; ++ty)
         for (int tx = 0; tx < tw; ++tx) {
           PixelAccum& a = acc[static_cast<size_t>(ty * tw + tx)];
           if (!a.active) continue;
-          // The larger of the pixel's own squared relative error and the mean over its 3x3
-          // window (each pixel relative to its own level): the window steadies the estimate of a
+          // The larger of the pixel's own squared error and the mean over its 3x3 window (each
+          // pixel by its own level): the window steadies the estimate of a
           // pixel whose few samples happen to agree, its own keeps a noisy pixel among quiet ones
           // (the skin's edge against the dome) from stopping on its neighbours' account.
           double mean = 0.0;

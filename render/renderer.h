@@ -7,22 +7,25 @@
 //
 // Adaptive sampling (RenderSettings::noise_threshold > 0): inside each tile, every pixel takes
 // min_spp samples, then rounds of further samples go to the pixels not yet converged. A pixel's
-// error estimate is the relative standard error of its mean from its own samples' variance,
-// e_i^2 = mean_c s_c^2 / n / level^2, level = max(mean_c I, 0.02), with s_c^2 the unbiased
-// sample variance of its n samples in channel c (the textbook standard error of a Monte Carlo
-// mean, as in Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", used per
-// pixel). A pixel has converged when both its own e_i^2 and the mean of e_j^2 over its 3x3
-// neighbourhood inside the tile are below T^2: the window steadies the decision of a pixel whose
-// few samples happen to agree, its own estimate keeps a noisy pixel among quiet ones (the skin's
-// edge against the dome) from stopping with several times T on its neighbours' account. A pixel
-// not converged is given the count its estimate asks for, n e^2 / T^2 (the error falls as
-// 1/sqrt(n)), at least an eighth (4 samples) more and at most twice as many, even, up to the cap
-// `spp`; so a pixel far from the target doubles (geometric rounds) and one near it takes a small
-// step instead of overshooting by a fixed fraction. Pixels darker than 0.02 count as 0.02. This
-// replaced the two-half-buffer difference of Cycles' adaptive sampler (after Dammertz et al.
-// 2009), which has one degree of freedom per channel: its noisy decisions left neighbouring
-// pixels with very different counts and stopped lucky pixels early. Decisions use only the
-// tile's own samples, so adaptive frames stay bit-identical at any thread count.
+// error is the standard error of its mean from its own samples' variance (the textbook standard
+// error of a Monte Carlo mean, as in Mitchell 1987, "Generating Antialiased Images at Low
+// Sampling Densities", used per pixel), as seen on the display: e_i^2 = mean_c s_c^2 / n /
+// error_norm2(level), level = mean_c I, with s_c^2 the unbiased sample variance of its n samples
+// in channel c. error_norm2 (below) weights it like the display does: T is the relative error of
+// a pixel at middle grey, brighter pixels are held to less and darker ones to more relative error,
+// so that the noise is even in the displayed picture rather than in relative terms. A pixel has
+// converged when both its own e_i^2 and the mean of e_j^2 over its 3x3 neighbourhood inside the
+// tile are below T^2: the window steadies the decision of a pixel whose few samples happen to
+// agree, its own estimate keeps a noisy pixel among quiet ones (the skin's edge against the dome)
+// from stopping with several times T on its neighbours' account. A pixel not converged is given
+// the count its estimate asks for, n e^2 / T^2 (the error falls as 1/sqrt(n)), at least an
+// eighth (4 samples) more and at most twice as many, even, up to the cap `spp`; so a pixel far
+// from the target doubles (geometric rounds) and one near it takes a small step instead of
+// overshooting by a fixed fraction. This replaced the two-half-buffer difference of Cycles'
+// adaptive sampler (after Dammertz et al. 2009), which has one degree of freedom per channel: its
+// noisy decisions left neighbouring pixels with very different counts and stopped lucky pixels
+// early. Decisions use only the tile's own samples, so adaptive frames stay bit-identical at any
+// thread count.
 //
 // Image layers: "beauty" R G B A (half, ACEScg), "albedo" albedo.R/G/B (half), "N" N.X/N.Y/N.Z
 // (float, world-space shading normal at the first hit), "Z" (float, distance from the camera
@@ -50,6 +53,18 @@ struct RenderStats {
   double render_seconds = 0.0;  // tiles only
   std::uint64_t rays = 0;       // closest-hit + shadow rays traced
 };
+
+// The squared scale of adaptive sampling's error at a pixel of `level` (mean of its R, G, B):
+// the error is the standard error over sqrt(error_norm2(level)). The display's encoding of scene
+// light (the ACES view's tone scale in the mid-tones, a 2.2-2.4 gamma) is close to a square root,
+// so the noise a viewer sees goes as s / sqrt(level) (the same weighting as Cycles' adaptive
+// sampler, |I - A| / sqrt(I)). Scaled by middle grey, kMiddleGrey * level, so that T is the
+// relative error at middle grey; levels below kBlackLevel count as kBlackLevel, so near-black is
+// not chased. Relative error (level^2) would hold the shadows to the highlights' relative
+// precision, several times the samples for noise no one sees on the display: on frame 15 of the
+// default scene (160x160) it took 1.4x the CPU time for the same RMSE over the face.
+inline constexpr double kMiddleGrey = 0.18, kBlackLevel = 0.02;
+inline double error_norm2(double level) { return kMiddleGrey * (level > kBlackLevel ? level : kBlackLevel); }
 
 using RenderProgress = std::function<void(int done_tiles, int total_tiles, double rays)>;
 
