@@ -34,7 +34,7 @@ const CommandSpec kSpec{
     "        rtcIntersect1 throughput on the same geometry, their ratio, and the peak memory\n"
     "        (default 1920x1080, 1 spp, subdivision level 3, frame 20).\n"
     "render --final: adaptive sampling to the default final noise target (or --noise-threshold)\n"
-    "        against fixed spp at the same error (each pixel's relative standard error, at the\n"
+    "        against fixed spp at the same error (each pixel's error in the target's measure, at the\n"
     "        0.99 quantile over the pixels), at 1920x1080 on the default scene: both times and\n"
     "        their ratio (the error is estimated from independent pilot frames, see\n"
     "        render/bench.h), and the same at equal mean error.",
@@ -194,7 +194,7 @@ int bench_render(const ParsedArgs& args) {
           std::fflush(stdout);
         },
         render_fixed);
-    std::printf("  error measure: each pixel's relative standard error (the target's own measure) at the %g quantile\n"
+    std::printf("  error measure: each pixel's standard error weighted like the display (the target's own measure) at the %g quantile\n"
                 "  over the pixels, from two %d-spp pilot frames and the adaptive frame's spp layer (render/bench.h)\n",
                 b.quantile, pilot);
     std::printf("  adaptive to the target  %8.2f s, %8.1f CPU s  (%.1f spp per pixel on average; %g-quantile pixel error %.4f)\n",
@@ -216,8 +216,8 @@ int bench_render(const ParsedArgs& args) {
                       b.adaptive_seconds);
     char fixed_rmse[32] = "not rendered";
     if (b.fixed_rendered) std::snprintf(fixed_rmse, sizeof fixed_rmse, "%.4f", std::sqrt(b.rel_mse_fixed));
-    std::printf("  mean relative squared error (a mean cannot reward a per-pixel target, render/bench.h): adaptive\n"
-                "  rel. RMSE %.4f measured, %.4f by the model; fixed %d spp %s; the same mean error takes %d spp fixed,\n"
+    std::printf("  mean squared error in that measure (a mean cannot reward a per-pixel target, render/bench.h): adaptive\n"
+                "  RMSE %.4f measured, %.4f by the model; fixed %d spp %s; the same mean error takes %d spp fixed,\n"
                 "  about %.2f s (%.2fx the adaptive time; pilots %.4f at %d spp)\n",
                 std::sqrt(b.rel_mse_adaptive), std::sqrt(b.rel_mse_adaptive_model), b.fixed_spp,
                 fixed_rmse,

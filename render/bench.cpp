@@ -92,7 +92,7 @@ namespace {
 // Sum over pixels of sum_c (x - y)(x - z) / error_norm2(level) (the target's own measure,
 // render/renderer.h), the level the pilots' mean over channels. For x independent of y and z, and y, z unbiased, its expectation is x's
 // variance term; with y = z = the other pilot it is twice the pilot's.
-double rel_sum(const Image& x, const Image& y, const Image& z, const Image& p1, const Image& p2) {
+double error_sum(const Image& x, const Image& y, const Image& z, const Image& p1, const Image& p2) {
   const auto& px = x.find("beauty")->pixels;
   const auto& py = y.find("beauty")->pixels;
   const auto& pz = z.find("beauty")->pixels;
@@ -116,7 +116,7 @@ double rel_sum(const Image& x, const Image& y, const Image& z, const Image& p1, 
 // sample variances (their "variance" layers: 2 (pilot_spp - 1) degrees of freedom per channel)
 // and the level their mean over R, G, B. Not pooled over neighbours: pooling carried the face's variance onto
 // the dome pixels beside the silhouette, whose few samples then counted as large errors.
-std::vector<double> per_sample_rel_var(const Image& p1, const Image& p2) {
+std::vector<double> per_sample_error_var(const Image& p1, const Image& p2) {
   const auto& pa = p1.find("beauty")->pixels;
   const auto& pb = p2.find("beauty")->pixels;
   const auto& va = p1.find("variance")->pixels;
@@ -165,7 +165,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     b.pilot_cpu_seconds = std::stod((first ? p1 : p2).metadata.at(meta::kRenderCpuSeconds));
   }
   // E (P1 - P2)^2 = 2 Var_P.
-  const double var_p = 0.5 * rel_sum(p1, p2, p2, p1, p2);
+  const double var_p = 0.5 * error_sum(p1, p2, p2, p1, p2);
   b.rel_mse_pilot = var_p / npix;
   say("pilot frames: 2 x " + std::to_string(pilot_spp) + " spp, " + std::to_string(b.pilot_seconds) + " s each");
 
@@ -174,13 +174,13 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   b.adaptive_seconds = sa.build_seconds + sa.render_seconds;
   b.adaptive_mean_spp = std::stod(a.metadata.at(meta::kMeanSamples));
   b.adaptive_cpu_seconds = std::stod(a.metadata.at(meta::kRenderCpuSeconds));
-  b.rel_mse_adaptive = std::max(1e-12, rel_sum(a, p1, p2, p1, p2)) / npix;
+  b.rel_mse_adaptive = std::max(1e-12, error_sum(a, p1, p2, p1, p2)) / npix;
   say("adaptive frame: " + std::to_string(b.adaptive_seconds) + " s");
 
-  // Per-pixel relative standard error: s2_i / n_i for the adaptive frame (n_i its spp layer),
+  // Per-pixel squared error (the target's measure): s2_i / n_i for the adaptive frame (n_i its spp layer),
   // s2_i / N for a fixed count N, so the fixed count whose q-quantile pixel error equals the
   // adaptive frame's is N = Q_q(s2) / Q_q(s2 / n).
-  const std::vector<double> s2 = per_sample_rel_var(p1, p2);
+  const std::vector<double> s2 = per_sample_error_var(p1, p2);
   const auto& spp = a.find("spp")->pixels;
   std::vector<double> e2a(s2.size());
   double predicted = 0;
@@ -213,7 +213,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     const double ea = quantile(e2a, q);
     b.other_quantiles.push_back({q, std::sqrt(ea), static_cast<int>(std::ceil(quantile(s2, q) / ea))});
   }
-  // The fixed count with the adaptive frame's mean relative squared error (variance ~ 1/spp).
+  // The fixed count with the adaptive frame's mean squared error (variance ~ 1/spp).
   b.fixed_spp_mean = std::max(1, static_cast<int>(std::lround(pilot_spp * b.rel_mse_pilot / b.rel_mse_adaptive)));
   const double scale = static_cast<double>(b.fixed_spp) / pilot_spp;
   b.fixed_seconds_from_pilots = b.pilot_build_seconds + (b.pilot_seconds - b.pilot_build_seconds) * scale;
@@ -227,7 +227,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     const Image f = render_frame(scene, fixed, {}, &st);
     b.fixed_seconds = st.build_seconds + st.render_seconds;
     b.fixed_build_seconds = st.build_seconds;
-    b.rel_mse_fixed = std::max(1e-12, rel_sum(f, p1, p2, p1, p2)) / npix;
+    b.rel_mse_fixed = std::max(1e-12, error_sum(f, p1, p2, p1, p2)) / npix;
     b.fixed_cpu_seconds = std::stod(f.metadata.at(meta::kRenderCpuSeconds));
     say("fixed frame: " + std::to_string(fixed.spp) + " spp, " + std::to_string(b.fixed_seconds) + " s");
   } else {

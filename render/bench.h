@@ -25,14 +25,15 @@ struct RenderBench {
 RenderBench bench_render(const Scene& scene, const RenderSettings& settings);
 
 // Adaptive against fixed sampling at equal error, in one run. The noise target is a per-pixel
-// bound (every pixel's relative standard error below T, render/renderer.h), so "the same error"
+// bound (every pixel's standard error, weighted like the display, below T: render/renderer.h's
+// error_norm2), so "the same error"
 // is the same per-pixel error at the same quantile over the pixels: the fixed count whose
 // q-quantile (default 0.99) pixel error equals the adaptive frame's. Estimated without a
 // reference, from independent renders (different seeds):
-//   1. two fixed "pilot" frames P1, P2 at `pilot_spp` give each pixel's relative variance per
-//      sample, s2_i = mean_c Var_c / level^2, Var_c the mean of the two pilots' own unbiased
-//      sample variances (2 (pilot_spp - 1) degrees of freedom per channel, per pixel, not pooled
-//      over neighbours) and level the pilots' mean over R, G, B, at least 0.02;
+//   1. two fixed "pilot" frames P1, P2 at `pilot_spp` give each pixel's variance per sample in
+//      the target's measure, s2_i = mean_c Var_c / error_norm2(level), Var_c the mean of the two
+//      pilots' own unbiased sample variances (2 (pilot_spp - 1) degrees of freedom per channel,
+//      per pixel, not pooled over neighbours) and level the pilots' mean over R, G, B;
 //   2. the adaptive frame A (settings as given) took n_i samples (its spp layer), so its pixel
 //      error is e_A,i^2 = s2_i / n_i, and a fixed count N gives s2_i / N: the fixed count with
 //      A's q-quantile error is N = Q_q(s2) / Q_q(s2 / n). That frame F is rendered and timed.
@@ -43,8 +44,8 @@ RenderBench bench_render(const Scene& scene, const RenderSettings& settings);
 // A mean error over the pixels cannot show what a per-pixel target buys: sampling every pixel to
 // the same error costs sum_i s2_i / T^2, exactly what a fixed count with the same mean error
 // costs (N s2-mean = P mean(s2) / T^2), so adaptive sampling cannot beat fixed spp by that measure
-// except where per-sample costs differ. The mean relative squared error sum_c (x_c - mu_c)^2 /
-// level^2 is still measured (from (A - P1)(A - P2), whose expectation is A's variance term, and the
+// except where per-sample costs differ. The mean squared error in that measure, sum_c (x_c -
+// mu_c)^2 / error_norm2(level), is still measured (from (A - P1)(A - P2), whose expectation is A's variance term, and the
 // same for F) and printed beside the model's prediction mean(s2 / n) as a check of the model,
 // with the fixed count that matches it (N = pilot_spp * relMSE(P) / relMSE(A)) and that count's
 // time scaled from F's (a fixed frame's time is its build plus a per-sample cost).
@@ -56,12 +57,12 @@ struct FinalBench {
   double adaptive_cpu_seconds = 0, fixed_cpu_seconds = 0, cpu_ratio = 0;  // sampling, all threads
   double adaptive_mean_spp = 0;
   int fixed_spp = 0;                           // equal q-quantile pixel error
-  double q_error_adaptive = 0, q_error_fixed = 0;  // that quantile's relative standard error
+  double q_error_adaptive = 0, q_error_fixed = 0;  // that quantile's pixel error
   struct Quantile { double q, error_adaptive; int fixed_spp; };
   std::vector<Quantile> other_quantiles;       // 0.9 and 0.999, for context (not rendered)
   double rel_mse_pilot = 0, rel_mse_adaptive = 0, rel_mse_fixed = 0;  // measured
   double rel_mse_adaptive_model = 0;           // mean(s2 / n), the model's prediction
-  int fixed_spp_mean = 0;                      // equal mean relative squared error
+  int fixed_spp_mean = 0;                      // equal mean squared error
   double fixed_seconds_mean = 0, ratio_mean = 0;  // its time scaled from F's, and the ratio
   // Context for the ratio: the mean count an oracle would need for every pixel to reach the
   // fixed frame's q-quantile error (s2_i / e^2, within min_spp .. spp), and the fraction of pixels

@@ -154,7 +154,7 @@ def main():
 def adaptive_rung(d, frame, mask, m_avg, renderers, R):
     """Both renderers adaptive: noise of each threshold's frame (as above, the reference's own
     variance, known from the fixed-spp fit, taken out), log noise fitted against log seconds per
-    renderer, and mien's time over Cycles' at mien's middle rung's noise."""
+    renderer, and mien's time over Cycles' at equal noise inside both measured ranges."""
     path = os.path.join(d, "adaptive_times.txt")
     if not os.path.exists(path) or os.path.getsize(path) == 0:
         return ""
@@ -187,16 +187,32 @@ def adaptive_rung(d, frame, mask, m_avg, renderers, R):
         a, b = fit
         return math.exp((math.log(noise) - a) / b) if b < 0 else float("nan")
 
-    mid = rows["mien"][len(rows["mien"]) // 2]
-    noise = mid[3]
-    wall = time_for(fits["mien"][0], noise) / time_for(fits["Cycles"][0], noise)
-    cpu = time_for(fits["mien"][1], noise) / time_for(fits["Cycles"][1], noise)
+    # Compared where both renderers were measured: at each rung's noise that lies inside both
+    # renderers' measured ranges (each fit interpolates there, neither extrapolates); only if the
+    # ranges do not overlap, at mien's middle rung, flagged as an extrapolation.
+    lo = max(min(x[3] for x in rr) for rr in rows.values())
+    hi = min(max(x[3] for x in rr) for rr in rows.values())
+    points = sorted({x[3] for rr in rows.values() for x in rr if lo <= x[3] <= hi})
+    extrapolated = not points
+    if extrapolated:
+        points = [rows["mien"][len(rows["mien"]) // 2][3]]
     for name in rows:
         print("%-7s fit: noise ~ seconds^%.3f (wall), ~ CPU seconds^%.3f" % (name, fits[name][0][1], fits[name][1][1]))
     print()
-    print("both adaptive, at equal noise (rel.RMSE %.4f), mien time / Cycles time (goal <= 0.25):" % noise)
-    print("  %.3f wall, total" % wall)
-    print("  %.3f CPU, total" % cpu)
+    print("both adaptive, mien time / Cycles time at equal noise (goal <= 0.25)%s:" %
+          (", EXTRAPOLATED: the two renderers' noise ranges do not overlap" if extrapolated else
+           ", at each rung inside both renderers' measured noise ranges"))
+    print("%10s %8s %8s" % ("rel.RMSE", "wall", "CPU"))
+    walls, cpus = [], []
+    for noise in points:
+        walls.append(time_for(fits["mien"][0], noise) / time_for(fits["Cycles"][0], noise))
+        cpus.append(time_for(fits["mien"][1], noise) / time_for(fits["Cycles"][1], noise))
+        print("%10.4f %8.3f %8.3f" % (noise, walls[-1], cpus[-1]))
+    noise = math.exp(sum(math.log(x) for x in points) / len(points))
+    wall = math.exp(sum(math.log(x) for x in walls) / len(walls))
+    cpu = math.exp(sum(math.log(x) for x in cpus) / len(cpus))
+    if len(points) > 1:
+        print("%10s %8.3f %8.3f  (geometric mean)" % ("", wall, cpu))
     return "adaptive_noise %.4f\nadaptive_ratio_total %.4f\nadaptive_ratio_cpu %.4f\n" % (noise, wall, cpu)
 
 
