@@ -52,7 +52,7 @@ std::vector<OptionSpec> with_render_options(std::vector<OptionSpec> own) {
   std::vector<OptionSpec> common{
       {"--res", "WxH", "image size in pixels (default from the scene: 480x480)"},
       {"--spp", "N", "samples per pixel, fixed (switches adaptive sampling off unless --noise-threshold is given)"},
-      {"--noise-threshold", "T", "adaptive sampling: stop each pixel at relative error T (0 = fixed spp; default: 0.04 for --quality final)"},
+      {"--noise-threshold", "T", "adaptive sampling: stop each pixel at error T (relative at middle grey, weighted like the display; 0 = fixed spp; default: 0.04 for --quality final)"},
       {"--min-spp", "N", "adaptive sampling: samples before the first test (default 16)"},
       {"--max-spp", "N", "adaptive sampling: most samples a pixel takes (default 1024)"},
       {"--quality", "preview|final", "Embree BVH build quality: MEDIUM for previews, HIGH (spatial splits) for final frames"},

@@ -125,9 +125,9 @@ struct Scene {
 
 struct RenderSettings {
   int width = 128, height = 128, spp = 16, max_bounces = 8, sss_max_steps = 256;
-  // Adaptive sampling (render/renderer.h): when > 0, each pixel stops once its estimated relative
-  // standard error is below this, after at least `min_spp` and at most `spp` samples; 0 = every
-  // pixel takes exactly `spp`.
+  // Adaptive sampling (render/renderer.h): when > 0, each pixel stops once its estimated standard
+  // error, weighted like the display (the relative error at middle grey), is below this, after at
+  // least `min_spp` and at most `spp` samples; 0 = every pixel takes exactly `spp`.
   float noise_threshold = 0.f;
   int min_spp = 16;
   // Adds a "variance" layer: each pixel's unbiased sample variance of one sample's beauty, per

@@ -50,7 +50,8 @@ struct FrameRange {
   int first = 1, last = 1;
 };
 
-// The default final quality: adaptive sampling to this relative standard error per pixel.
+// The default final quality: adaptive sampling to this error per pixel (render/renderer.h: the
+// standard error weighted like the display, the relative error at middle grey).
 inline constexpr float kFinalNoiseThreshold = 0.04f;
 
 struct SceneDesc {
@@ -61,7 +62,7 @@ struct SceneDesc {
   int width = 480, height = 480;
   int spp = 16;
   // Adaptive sampling: absent = by quality (final: kFinalNoiseThreshold, preview: fixed spp);
-  // 0 = fixed spp; T > 0 = stop each pixel at relative error T, between min_spp and max_spp.
+  // 0 = fixed spp; T > 0 = stop each pixel at error T (render/renderer.h), between min_spp and max_spp.
   std::optional<float> noise_threshold;
   int min_spp = 16, max_spp = 1024;
   std::uint64_t seed = 1;
