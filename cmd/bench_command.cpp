@@ -40,7 +40,7 @@ const CommandSpec kSpec{
     "        render/bench.h), and the same at equal mean error.",
     with_render_options({{"--frame", "N", "which frame to measure (render; default 20)"},
                          {"--final", "", "render: adaptive vs fixed sampling at equal error"},
-                         {"--pilot-spp", "N", "render --final: samples of the two pilot frames (default 32)"},
+                         {"--pilot-spp", "N", "render --final: samples of the two pilot frames (default 128)"},
                          {"--fixed-from-pilots", "", "render --final: time the fixed count from the pilots' per-sample cost instead of rendering it"}}),
     2};
 
@@ -181,7 +181,7 @@ int bench_render(const ParsedArgs& args) {
       rs.noise_threshold = scenes::kFinalNoiseThreshold;
       rs.spp = job.scene.max_spp;
     }
-    const int pilot = args.has("--pilot-spp") ? to_int("--pilot-spp", *args.get("--pilot-spp"), 2, 4096) : 32;
+    const int pilot = args.has("--pilot-spp") ? to_int("--pilot-spp", *args.get("--pilot-spp"), 2, 4096) : 128;
     const int threads = job.threads ? job.threads : tbb::this_task_arena::max_concurrency();
     std::printf("mien bench render --final: frame %d, %dx%d, noise threshold %g (min %d, max %d spp), %d threads\n", f,
                 rs.width, rs.height, static_cast<double>(rs.noise_threshold), rs.min_spp, rs.spp, threads);

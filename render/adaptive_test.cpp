@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -141,33 +142,45 @@ TEST(Adaptive, MeanMatchesAHighSppReference) {
   EXPECT_LT(rel / n, 0.12);
 }
 
+// Each pixel of an adaptive head frame with its variance layer: samples taken, coverage, level
+// (mean of R, G, B) and one sample's variance (mean over R, G, B).
+struct StoppedPixel {
+  float spp, alpha;
+  double level, var;
+};
+std::vector<StoppedPixel> stopped_pixels(float threshold, int min_spp, int max_spp) {
+  RenderSettings rs = adaptive(40, threshold, min_spp, max_spp);
+  rs.variance_layer = true;
+  const Image img = render_frame(head_scene(), rs);
+  const auto& spp = img.find("spp")->pixels;
+  const auto& var = img.find("variance")->pixels;
+  const auto& beauty = img.find("beauty")->pixels;
+  std::vector<StoppedPixel> out;
+  for (size_t i = 0; i < spp.size(); ++i) {
+    StoppedPixel p{spp[i], beauty[i * 4 + 3], 0.0, 0.0};
+    for (size_t c = 0; c < 3; ++c) {
+      p.level += beauty[i * 4 + c] / 3.0;
+      p.var += var[i * 3 + c] / 3.0;
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
 TEST(Adaptive, EveryPixelStopsOnItsOwnErrorToo) {
   // A pixel stops only when both its own estimate and its 3x3 window's are below T (or at the
   // cap): read back from the variance layer (the same sample variance the test uses), each
   // pixel's own error sqrt(mean_c s_c^2 / n / error_norm2(level)) is below T. The window
   // mean alone let a noisy pixel beside quiet ones (the skin's edge against the dome) stop with
   // up to 3 T, and the frame must have such pixels for this to test anything.
-  const Scene s = head_scene();
-  RenderSettings rs = adaptive(40, 0.06f, 8, 256);
-  rs.variance_layer = true;
-  const Image img = render_frame(s, rs);
-  const auto& spp = img.find("spp")->pixels;
-  const auto& var = img.find("variance")->pixels;
-  const auto& beauty = img.find("beauty")->pixels;
   int tested = 0, edge = 0;
   double worst = 0;
-  for (size_t i = 0; i < spp.size(); ++i) {
-    if (spp[i] >= 256.f) continue;
-    double level = 0, v = 0;
-    for (size_t c = 0; c < 3; ++c) {
-      level += beauty[i * 4 + c] / 3.0;
-      v += var[i * 3 + c] / 3.0;
-    }
+  for (const StoppedPixel& p : stopped_pixels(0.06f, 8, 256)) {
+    if (p.spp >= 256.f) continue;
     // The beauty layer is half: its level differs from the renderer's double sums by ~1e-3.
-    const double e = std::sqrt(v / spp[i] / error_norm2(level));
-    worst = std::max(worst, e);
+    worst = std::max(worst, std::sqrt(p.var / p.spp / error_norm2(p.level)));
     ++tested;
-    edge += beauty[i * 4 + 3] > 0.f && beauty[i * 4 + 3] < 1.f;
+    edge += p.alpha > 0.f && p.alpha < 1.f;
   }
   ASSERT_GT(tested, 1000);
   ASSERT_GT(edge, 20);
@@ -191,26 +204,13 @@ TEST(Adaptive, DarkPixelsStopAtAHigherRelativeErrorThanBrightOnes) {
   // darker half of the covered pixels (below middle grey) stops at a larger relative error than
   // the brighter half, by about the square root of their levels' ratio; relative error (the
   // former measure) would stop both at about T.
-  const Scene s = head_scene();
-  RenderSettings rs = adaptive(40, 0.06f, 8, 1024);
-  rs.variance_layer = true;
-  const Image img = render_frame(s, rs);
-  const auto& spp = img.find("spp")->pixels;
-  const auto& var = img.find("variance")->pixels;
-  const auto& beauty = img.find("beauty")->pixels;
   double rel[2] = {0, 0}, lev[2] = {0, 0};
   int count[2] = {0, 0};
-  for (size_t i = 0; i < spp.size(); ++i) {
-    if (spp[i] >= 1024.f || spp[i] <= 8.f || beauty[i * 4 + 3] < 1.f) continue;
-    double level = 0, v = 0;
-    for (size_t c = 0; c < 3; ++c) {
-      level += beauty[i * 4 + c] / 3.0;
-      v += var[i * 3 + c] / 3.0;
-    }
-    if (level < 2 * kBlackLevel) continue;
-    const int k = level < kMiddleGrey ? 0 : 1;
-    rel[k] += std::sqrt(v / spp[i]) / level;
-    lev[k] += level;
+  for (const StoppedPixel& p : stopped_pixels(0.06f, 8, 1024)) {
+    if (p.spp >= 1024.f || p.spp <= 8.f || p.alpha < 1.f || p.level < 2 * kBlackLevel) continue;
+    const int k = p.level < kMiddleGrey ? 0 : 1;
+    rel[k] += std::sqrt(p.var / p.spp) / p.level;
+    lev[k] += p.level;
     ++count[k];
   }
   ASSERT_GT(count[0], 100);
