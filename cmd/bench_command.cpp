@@ -37,7 +37,8 @@ const CommandSpec kSpec{
     "        against fixed spp at the same error (each pixel's error in the target's measure, at the\n"
     "        0.99 quantile over the pixels), at 1920x1080 on the default scene: both times and\n"
     "        their ratio (the error is estimated from independent pilot frames, see\n"
-    "        render/bench.h), and the same at equal mean error.",
+    "        render/bench.h), the same over the subject's pixels alone (alpha > 0), and at\n"
+    "        equal mean error.",
     with_render_options({{"--frame", "N", "which frame to measure (render; default 20)"},
                          {"--final", "", "render: adaptive vs fixed sampling at equal error"},
                          {"--pilot-spp", "N", "render --final: samples of the two pilot frames (default 128)"},
@@ -214,6 +215,12 @@ int bench_render(const ParsedArgs& args) {
                   q.error_adaptive, q.fixed_spp,
                   (b.fixed_build_seconds + (b.fixed_seconds - b.fixed_build_seconds) * q.fixed_spp / b.fixed_spp) /
                       b.adaptive_seconds);
+    std::printf("  (over the subject's pixels only (alpha > 0, %.1f %% of the frame), at their %g quantile, which does not\n"
+                "  depend on how much of the frame the subject fills: adaptive pixel error %.4f, fixed needs %d spp, about\n"
+                "  %.2fx the adaptive time)\n",
+                100 * b.subject_fraction, b.subject.q, b.subject.error_adaptive, b.subject.fixed_spp,
+                (b.fixed_build_seconds + (b.fixed_seconds - b.fixed_build_seconds) * b.subject.fixed_spp / b.fixed_spp) /
+                    b.adaptive_seconds);
     char fixed_rmse[32] = "not rendered";
     if (b.fixed_rendered) std::snprintf(fixed_rmse, sizeof fixed_rmse, "%.4f", std::sqrt(b.rel_mse_fixed));
     std::printf("  mean squared error in that measure (a mean cannot reward a per-pixel target, render/bench.h): adaptive\n"

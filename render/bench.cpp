@@ -209,6 +209,22 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     b.frac_over2 = static_cast<double>(over) / npix;
     b.frac_over2_uncapped = static_cast<double>(over_uncapped) / npix;
   }
+  {
+    const auto& aa = p1.find("beauty")->pixels;
+    const auto& ab = p2.find("beauty")->pixels;
+    std::vector<double> e2s, s2s;
+    for (size_t i = 0; i < s2.size(); ++i)
+      if (aa[i * 4 + 3] > 0.f && ab[i * 4 + 3] > 0.f) {
+        e2s.push_back(e2a[i]);
+        s2s.push_back(s2[i]);
+      }
+    b.subject_fraction = static_cast<double>(e2s.size()) / npix;
+    if (!e2s.empty()) {
+      const double ea = quantile(e2s, b.quantile);
+      b.subject = {b.quantile, std::sqrt(ea),
+                   std::clamp(static_cast<int>(std::ceil(quantile(s2s, b.quantile) / std::max(ea, 1e-30))), 1, 1 << 20)};
+    }
+  }
   for (double q : {0.9, 0.999}) {
     const double ea = quantile(e2a, q);
     b.other_quantiles.push_back({q, std::sqrt(ea), static_cast<int>(std::ceil(quantile(s2, q) / ea))});

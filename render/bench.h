@@ -60,6 +60,13 @@ struct FinalBench {
   double q_error_adaptive = 0, q_error_fixed = 0;  // that quantile's pixel error
   struct Quantile { double q, error_adaptive; int fixed_spp; };
   std::vector<Quantile> other_quantiles;       // 0.9 and 0.999, for context (not rendered)
+  // The same quantile over the subject's pixels only (alpha > 0 in both pilots), for context:
+  // over all pixels, the background (most of a default frame, converged at min_spp) makes the
+  // q-quantile a higher one of the subject's errors than q, so the figure above depends on the
+  // framing (in a close-up filling the frame the two agree). Not rendered; its time is scaled from
+  // the fixed frame's. subject_fraction: the share of the frame's pixels they are.
+  Quantile subject{};
+  double subject_fraction = 0;
   double rel_mse_pilot = 0, rel_mse_adaptive = 0, rel_mse_fixed = 0;  // measured
   double rel_mse_adaptive_model = 0;           // mean(s2 / n), the model's prediction
   int fixed_spp_mean = 0;                      // equal mean squared error

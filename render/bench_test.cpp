@@ -58,6 +58,13 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
   EXPECT_GE(b.oracle_mean_spp, 8.0);
   EXPECT_LE(b.oracle_mean_spp, 128.0);
   EXPECT_GE(b.frac_over2, b.frac_over2_uncapped);
+  // The blob covers part of the frame; over its pixels alone the fixed count of the same quantile
+  // error is at least the one over all pixels (the background's converged pixels are left out).
+  EXPECT_GT(b.subject_fraction, 0.1);
+  EXPECT_LT(b.subject_fraction, 0.9);
+  EXPECT_EQ(b.subject.q, b.quantile);
+  EXPECT_GE(b.subject.error_adaptive, b.q_error_adaptive);
+  EXPECT_GE(b.subject.fixed_spp, b.fixed_spp);
   EXPECT_GT(b.adaptive_cpu_seconds, 0.0);
   EXPECT_GT(b.fixed_cpu_seconds, 0.0);
   EXPECT_TRUE(b.fixed_rendered);

@@ -128,8 +128,11 @@ TEST(Cryptomatte, LayersOfARenderedFrameDecodeToTheRightPart) {
   for (size_t i = 0; i < static_cast<size_t>(rs.width * rs.height); ++i) {
     const float cov = c0->pixels[i * 4 + 1] + c0->pixels[i * 4 + 3] + c1->pixels[i * 4 + 1] + c1->pixels[i * 4 + 3];
     EXPECT_NEAR(cov, beauty->pixels[i * 4 + 3], 1e-3f);
-    if (c0->pixels[i * 4 + 1] > 0.f) EXPECT_TRUE(ids.count(c0->pixels[i * 4]));
-    if (c0->pixels[i * 4 + 1] == 0.f) EXPECT_EQ(c0->pixels[i * 4], 0.f);
+    if (c0->pixels[i * 4 + 1] > 0.f) {
+      EXPECT_TRUE(ids.count(c0->pixels[i * 4]));
+    } else {
+      EXPECT_EQ(c0->pixels[i * 4], 0.f);
+    }
     EXPECT_GE(c0->pixels[i * 4 + 1], c0->pixels[i * 4 + 3]);  // ranked by coverage
   }
   EXPECT_EQ(c0->pixels[0], 0.f);  // a corner: background, nothing
