@@ -58,8 +58,9 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
   EXPECT_GE(b.oracle_mean_spp, 8.0);
   EXPECT_LE(b.oracle_mean_spp, 128.0);
   EXPECT_GE(b.frac_over2, b.frac_over2_uncapped);
-  // The blob covers part of the frame; over its pixels alone the fixed count of the same quantile
-  // error is at least the one over all pixels (the background's converged pixels are left out).
+  // The blob covers part of the frame. Leaving out the background, whose errors are all below the
+  // quantile, raises the quantile's error; on this frame the fixed count for the subject's own
+  // quantile is higher too (121 against 102 spp).
   EXPECT_GT(b.subject_fraction, 0.1);
   EXPECT_LT(b.subject_fraction, 0.9);
   EXPECT_EQ(b.subject.q, b.quantile);
