@@ -210,17 +210,15 @@ int bench_render(const ParsedArgs& args) {
     std::printf("  (an oracle giving each pixel the samples for the fixed frame's error needs %.1f spp on average;\n"
                 "  pixels over twice that error in the adaptive frame: %.2f %%, %.2f %% of them below the cap)\n",
                 b.oracle_mean_spp, 100 * b.frac_over2, 100 * b.frac_over2_uncapped);
+    const auto times_adaptive = [&](int spp) { return b.fixed_seconds_at(spp) / b.adaptive_seconds; };
     for (const auto& q : b.other_quantiles)
       std::printf("  (at the %g quantile: adaptive pixel error %.4f, fixed needs %d spp, about %.1fx the adaptive time)\n", q.q,
-                  q.error_adaptive, q.fixed_spp,
-                  (b.fixed_build_seconds + (b.fixed_seconds - b.fixed_build_seconds) * q.fixed_spp / b.fixed_spp) /
-                      b.adaptive_seconds);
+                  q.error_adaptive, q.fixed_spp, times_adaptive(q.fixed_spp));
     std::printf("  (over the subject's pixels only (alpha > 0, %.1f %% of the frame), at their %g quantile, which does not\n"
                 "  depend on how much of the frame the subject fills: adaptive pixel error %.4f, fixed needs %d spp, about\n"
                 "  %.2fx the adaptive time)\n",
                 100 * b.subject_fraction, b.subject.q, b.subject.error_adaptive, b.subject.fixed_spp,
-                (b.fixed_build_seconds + (b.fixed_seconds - b.fixed_build_seconds) * b.subject.fixed_spp / b.fixed_spp) /
-                    b.adaptive_seconds);
+                times_adaptive(b.subject.fixed_spp));
     char fixed_rmse[32] = "not rendered";
     if (b.fixed_rendered) std::snprintf(fixed_rmse, sizeof fixed_rmse, "%.4f", std::sqrt(b.rel_mse_fixed));
     std::printf("  mean squared error in that measure (a mean cannot reward a per-pixel target, render/bench.h): adaptive\n"

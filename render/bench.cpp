@@ -140,6 +140,13 @@ double quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// The adaptive frame's q-quantile pixel error (per pixel s2_i / n_i, `e2a`) and the fixed count N
+// whose q-quantile pixel error (s2_i / N) is no larger: N = Q_q(s2) / Q_q(s2 / n), rounded up.
+FinalBench::Quantile equal_error(const std::vector<double>& s2, const std::vector<double>& e2a, double q) {
+  const double ea = quantile(e2a, q);
+  return {q, std::sqrt(ea), std::clamp(static_cast<int>(std::ceil(quantile(s2, q) / std::max(ea, 1e-30))), 1, 1 << 20)};
+}
+
 }  // namespace
 
 FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int pilot_spp,
@@ -190,10 +197,10 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   }
   b.rel_mse_adaptive_model = predicted / npix;
 
-  b.q_error_adaptive = std::sqrt(quantile(e2a, b.quantile));
-  const double q_s2 = quantile(s2, b.quantile);
-  b.fixed_spp = std::clamp(static_cast<int>(std::ceil(q_s2 / (b.q_error_adaptive * b.q_error_adaptive))), 1, 1 << 20);
-  b.q_error_fixed = std::sqrt(q_s2 / b.fixed_spp);
+  const FinalBench::Quantile at_q = equal_error(s2, e2a, b.quantile);
+  b.q_error_adaptive = at_q.error_adaptive;
+  b.fixed_spp = at_q.fixed_spp;
+  b.q_error_fixed = std::sqrt(quantile(s2, b.quantile) / b.fixed_spp);
   {
     const double e2 = b.q_error_fixed * b.q_error_fixed;
     double sum = 0;
@@ -219,16 +226,9 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
         s2s.push_back(s2[i]);
       }
     b.subject_fraction = static_cast<double>(e2s.size()) / npix;
-    if (!e2s.empty()) {
-      const double ea = quantile(e2s, b.quantile);
-      b.subject = {b.quantile, std::sqrt(ea),
-                   std::clamp(static_cast<int>(std::ceil(quantile(s2s, b.quantile) / std::max(ea, 1e-30))), 1, 1 << 20)};
-    }
+    if (!e2s.empty()) b.subject = equal_error(s2s, e2s, b.quantile);
   }
-  for (double q : {0.9, 0.999}) {
-    const double ea = quantile(e2a, q);
-    b.other_quantiles.push_back({q, std::sqrt(ea), static_cast<int>(std::ceil(quantile(s2, q) / ea))});
-  }
+  for (double q : {0.9, 0.999}) b.other_quantiles.push_back(equal_error(s2, e2a, q));
   // The fixed count with the adaptive frame's mean squared error (variance ~ 1/spp).
   b.fixed_spp_mean = std::max(1, static_cast<int>(std::lround(pilot_spp * b.rel_mse_pilot / b.rel_mse_adaptive)));
   const double scale = static_cast<double>(b.fixed_spp) / pilot_spp;
@@ -255,7 +255,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   b.cpu_ratio = b.adaptive_cpu_seconds > 0 ? b.fixed_cpu_seconds / b.adaptive_cpu_seconds : 0;
   // Fixed-spp time is linear in the count (build + per-sample cost): the equal-mean-error count's
   // time from the fixed frame's.
-  b.fixed_seconds_mean = b.fixed_build_seconds + (b.fixed_seconds - b.fixed_build_seconds) * b.fixed_spp_mean / b.fixed_spp;
+  b.fixed_seconds_mean = b.fixed_seconds_at(b.fixed_spp_mean);
   b.ratio_mean = b.adaptive_seconds > 0 ? b.fixed_seconds_mean / b.adaptive_seconds : 0;
   return b;
 }

@@ -86,6 +86,10 @@ struct FinalBench {
   // the fixed side's figure, and the fixed frame F is not rendered (rel_mse_fixed stays 0).
   bool fixed_rendered = true;
   double fixed_seconds_from_pilots = 0, fixed_cpu_seconds_from_pilots = 0;
+  // A fixed count's wall time, scaled from the fixed frame's (build + per-sample cost).
+  double fixed_seconds_at(int spp) const {
+    return fixed_build_seconds + (fixed_seconds - fixed_build_seconds) * spp / fixed_spp;
+  }
 };
 // `adaptive.noise_threshold` must be > 0. `log` (may be empty) hears one line per step.
 FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int pilot_spp,
