@@ -4,7 +4,8 @@
 // interpolated shading attributes (position, normals, uv, rest position, part, wrinkle depth and
 // its surface gradient) and shadow-ray occlusion. Built with RTC_SCENE_FLAG_ROBUST, quality HIGH
 // for final frames and MEDIUM otherwise. The cornea lets shadow rays through (ray mask) so that
-// the iris is lit through it, while camera and bounce rays refract at it.
+// the iris is lit through it; camera rays and their specular chains refract at it, rays after
+// a diffuse vertex pass through it as shadow rays do (render/integrator.h).
 #include <cstdint>
 #include <vector>
 

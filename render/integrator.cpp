@@ -87,8 +87,10 @@ struct Integrator::Path {
   bool prev_delta = true;   // the camera, or a smooth dielectric bounce
   float prev_pdf = 0.f;     // solid-angle pdf of the last non-delta BSDF sample
   glm::vec3 prev_p{0.f}, prev_ng{0.f};  // that vertex and its geometric normal (light choice)
-  bool skip_lights = false; // refracted out through the cornea from the iris or pupil
-  bool under_cornea = false;  // the current non-delta vertex is an iris or pupil
+  // No non-delta vertex yet (the camera, then smooth dielectric bounces): only such a path
+  // sees the cornea; after a diffuse, glossy or subsurface vertex, rays see the scene as
+  // shadow rays do (EmbreeScene: the cornea lets them through).
+  bool camera_chain = true;
   Lobe lobe = Lobe::None;   // AOV bucket of this path
   // The last vertex was camera-visible skin whose coat had its area-light direct lighting
   // estimated in full there (light samples + dedicated coat samples, MIS between them).
@@ -103,6 +105,7 @@ struct Integrator::Path {
     prev_pdf = pdf;
     prev_p = p;
     prev_ng = ng;
+    camera_chain = false;
   }
 };
 
@@ -168,10 +171,10 @@ void Integrator::sample_direct(Path& path, glm::vec3 p, glm::vec3 ng, glm::vec3 
   };
   LightSample ls;
   if (use_nee_ && lights_.sample(p, ng, u_light.z, {u_light.x, u_light.y}, &ls))
-    connect(ls.wi, ls.distance, ls.radiance, ls.pdf, use_bsdf_lights_ && !path.under_cornea);
+    connect(ls.wi, ls.distance, ls.radiance, ls.pdf, use_bsdf_lights_);
   glm::vec3 wi, le;
   float pdf = 0.f;
-  if (env_nee_ && env_.sample(u_env, &wi, &le, &pdf)) connect(wi, kInf, le, pdf, !path.under_cornea);
+  if (env_nee_ && env_.sample(u_env, &wi, &le, &pdf)) connect(wi, kInf, le, pdf, true);
 }
 
 bool Integrator::add_emission(Path& path, bool found, const SurfaceHit& hit) const {
@@ -186,8 +189,6 @@ bool Integrator::add_emission(Path& path, bool found, const SurfaceHit& hit) con
 }
 
 void Integrator::add_environment(Path& path) const {
-  // (Out of the eye through the cornea, a sampled map was already counted in full by NEE.)
-  if (path.skip_lights && env_nee_) return;
   const float w = (path.prev_delta || !env_nee_) ? 1.f : power_heuristic(path.prev_pdf, env_.pdf(path.ray.dir));
   path.tally.add(path.beta * env_.radiance(path.ray.dir) * w, path.lobe);
 }
@@ -211,10 +212,6 @@ void Integrator::dielectric_bounce(Path& path, const Vertex& v, const BounceSamp
   if (reflected) {
     wi = reflect(v.wo, v.n);
     if (path.lobe == Lobe::None) path.lobe = Lobe::Specular;
-  } else if (path.under_cornea) {
-    // The iris is lit by NEE straight through the cornea (shadow rays ignore it) with full
-    // weight, so the refracted continuation must not collect the same lights again.
-    path.skip_lights = true;
   }
   path.ray = Ray{offset(v.hit.p, v.hit.ng, wi), wi};
   path.prev_delta = true;
@@ -428,10 +425,11 @@ PathSample Integrator::trace(const Ray& camera_ray, const PixelSampler& sampler,
   for (int bounce = 0;; ++bounce) {
     const BounceSampler u{sampler, index, kFirstBounceDim + kDimsPerBounce * static_cast<std::uint32_t>(bounce)};
     SurfaceHit hit;
-    const bool found = accel_.intersect(path.ray, 0.f, kInf, &hit, bounce == 0);
+    const bool found = accel_.intersect(path.ray, 0.f, kInf, &hit, bounce == 0,
+                                        path.camera_chain ? kMaskVisible : kMaskShadow);
     ++out.rays;
     // Emission from area lights reached by BSDF sampling.
-    if (bounce > 0 && !path.skip_lights && use_bsdf_lights_ && add_emission(path, found, hit)) break;
+    if (bounce > 0 && use_bsdf_lights_ && add_emission(path, found, hit)) break;
     path.coat_direct_done = false;  // only the next emission check after that vertex skips lights
     if (!found) {
       add_environment(path);
@@ -456,8 +454,6 @@ PathSample Integrator::trace(const Ray& camera_ray, const PixelSampler& sampler,
       dielectric_bounce(path, v, u);  // delta: no roulette
       continue;
     }
-    path.under_cornea = hit.part == surface::Part::Iris || hit.part == surface::Part::Pupil;
-    path.skip_lights = false;
     const bool goes_on = sp.kind == Material::Kind::Subsurface && v.front ? subsurface_bounce(path, v, u)
                                                                           : diffuse_bounce(path, v, u);
     if (!goes_on || !russian_roulette(path, bounce, u)) break;

@@ -12,10 +12,16 @@
 // samples toward the area lights (power heuristic between the two; the path's own specular
 // continuation then skips the area lights), so skin highlights converge like the diffuse light.
 // A walk is bounded only by surfaces of its own tissue (walk_mask() in render/embree_scene.h). The cornea is a smooth
-// dielectric (refraction and a wet mirror highlight); the iris and pupil beneath it are lit
-// through it by next-event estimation at full weight (shadow rays ignore the cornea), so paths
-// that refract out of the eye from them do not collect the lights (or a sampled lat-long map)
-// again. Area lights are not seen by camera rays.
+// dielectric (refraction and a wet mirror highlight) that only the camera's specular chain sees:
+// shadow rays pass through it, and so does every ray after a diffuse, glossy or subsurface
+// vertex, so next-event estimation and BSDF sampling see the same scene and MIS holds (the
+// iris is lit through the cornea by both). This leaves out the cornea's caustics — the key
+// light reflected or focused by it onto the sclera and lids, paths no light sample can find,
+// which were bright outliers beside the eyes — as a renderer that does not trace caustics does
+// (RenderMan's PxrPathTracer, allowCaustics off): on frame 20 of the default scene it lowers the
+// mean of the eyes' pixels by 1.0 % (4.6 % in the sclera beside the cornea) and of the skin
+// around them by less than 0.1 %, and the 0.999-quantile pixel error of an adaptive frame by 9 %.
+// Area lights are not seen by camera rays.
 //
 // Out per camera sample: beauty radiance and the AOVs (first-hit albedo, normal, distance,
 // coverage, and beauty split by first-hit lobe into diffuse / specular / sss).

@@ -207,6 +207,52 @@ TEST(Renderer, DielectricReflectionChoiceKeepsTheMean) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c], 0.8, 0.02 * 0.8) << c;
 }
 
+TEST(Renderer, RaysAfterADiffuseVertexPassThroughTheCornea) {
+  // A clear ball of the cornea's material beside a lit diffuse sphere: only the camera's own
+  // specular chain sees it. The sphere's pixels (first hit the sphere in both frames) are the
+  // same with and without the ball — no caustic, which a glass ball would focus onto the sphere
+  // with light no light sample can find — while the ball itself is seen and refracts.
+  Material glass;
+  glass.kind = Material::Kind::Dielectric;
+  glass.ior = 1.376f;
+  Scene s = sphere_scene(diffuse(glm::vec3(0.5f)));
+  s.environment = Environment::uniform(glm::vec3(0.05f));
+  Light key;
+  key.position = {250.f, 0.f, 60.f};
+  key.target = {0.f, 0.f, 0.f};
+  key.size_mm = {60.f, 60.f};
+  key.intensity = 8.f;
+  s.lights.push_back(key);
+  RenderSettings rs;
+  rs.width = rs.height = 48;
+  rs.spp = 32;
+  const Image without = render_frame(s, rs);
+  s.meshes.push_back(testing::uv_sphere({75.f, 0.f, 25.f}, 18.f, surface::Part::Cornea));
+  s.materials[static_cast<size_t>(surface::Part::Cornea)] = glass;
+  const Image with = render_frame(s, rs);
+  const ImageLayer *za = without.find("Z"), *zb = with.find("Z");
+  const ImageLayer *a = without.find("beauty"), *b = with.find("beauty");
+  double sa = 0, sb = 0;
+  int same = 0, ball = 0;
+  for (size_t i = 0; i < za->pixels.size(); ++i) {
+    if (b->pixels[i * 4 + 3] < 1.f) continue;
+    if (a->pixels[i * 4 + 3] < 1.f || std::abs(za->pixels[i] - zb->pixels[i]) > 1e-3f) {
+      ++ball;
+      continue;
+    }
+    ++same;
+    for (size_t c = 0; c < 3; ++c) {
+      sa += a->pixels[i * 4 + c];
+      sb += b->pixels[i * 4 + c];
+    }
+  }
+  ASSERT_GT(same, 200);
+  EXPECT_GT(ball, 20);  // the ball is in view
+  // (The same paths, so equal but for the hits' last bits in another BVH; a ball that caustics
+  // adds 2 % here.)
+  EXPECT_NEAR(sb, sa, 1e-3 * sa);
+}
+
 TEST(Renderer, WhiteFurnaceUnderALatLongMap) {
   // The same furnace through a (uniform) lat-long EXR: environment NEE and BSDF sampling are
   // combined by MIS and must still sum to the environment.
