@@ -332,7 +332,11 @@ def main():
     pos, nrm, uv, meshes = read_obj(stem + ".obj")
     triangles = 0
     for m in meshes:
-        _, nf = build_mesh(m["name"], pos, nrm, uv, m["faces"], m["parts"], material_for, sc.collection)
+        ob, nf = build_mesh(m["name"], pos, nrm, uv, m["faces"], m["parts"], material_for, sc.collection)
+        if set(m["parts"]) == {"cornea"}:
+            # mien: only the camera's specular chain sees the cornea; shadow rays and rays after a
+            # diffuse or glossy bounce pass through it (no cornea caustics, render/integrator.h).
+            ob.visible_diffuse = ob.visible_glossy = ob.visible_shadow = False
         triangles += nf
     print("scene.py: %d meshes, %d triangles read in %.1f s" % (len(meshes), triangles, time.time() - t0))
 
