@@ -40,6 +40,17 @@ Scene sphere_scene(const Material& skin) {
   return s;
 }
 
+// A rect light at `position` aimed at the origin.
+Light key_light(glm::vec3 position, glm::vec2 size_mm, float intensity) {
+  Light key;
+  key.shape = Light::Shape::Rect;
+  key.position = position;
+  key.target = {0.f, 0.f, 0.f};
+  key.size_mm = size_mm;
+  key.intensity = intensity;
+  return key;
+}
+
 // Mean of a 3-channel quantity over pixels whose alpha is 1 (fully covered).
 glm::dvec3 covered_mean(const Image& img, const std::string& layer) {
   const ImageLayer* beauty = img.find("beauty");
@@ -105,13 +116,7 @@ TEST(Renderer, WalkSplittingKeepsTheMeanAndLowersTheNoise) {
   m.specular = 0.f;
   Scene s = sphere_scene(m);
   s.environment = Environment::uniform(glm::vec3(0.2f));
-  Light key;
-  key.shape = Light::Shape::Rect;
-  key.position = {150.f, 150.f, 250.f};
-  key.target = {0.f, 0.f, 0.f};
-  key.size_mm = {120.f, 120.f};
-  key.intensity = 4.f;
-  s.lights.push_back(key);
+  s.lights.push_back(key_light({150.f, 150.f, 250.f}, {120.f, 120.f}, 4.f));
   RenderSettings rs;
   rs.width = rs.height = 32;
   rs.spp = 48;
@@ -217,12 +222,7 @@ TEST(Renderer, RaysAfterADiffuseVertexPassThroughTheCornea) {
   glass.ior = 1.376f;
   Scene s = sphere_scene(diffuse(glm::vec3(0.5f)));
   s.environment = Environment::uniform(glm::vec3(0.05f));
-  Light key;
-  key.position = {250.f, 0.f, 60.f};
-  key.target = {0.f, 0.f, 0.f};
-  key.size_mm = {60.f, 60.f};
-  key.intensity = 8.f;
-  s.lights.push_back(key);
+  s.lights.push_back(key_light({250.f, 0.f, 60.f}, {60.f, 60.f}, 8.f));
   RenderSettings rs;
   rs.width = rs.height = 48;
   rs.spp = 32;
@@ -359,13 +359,7 @@ TEST(Renderer, CoatDirectLightAgreesWithEachStrategyAlone) {
   skin.roughness = 0.2f;
   Scene s = sphere_scene(skin);
   s.environment = Environment::uniform(glm::vec3(0.f));
-  Light key;
-  key.shape = Light::Shape::Rect;
-  key.position = {-150.f, 120.f, 300.f};
-  key.target = {0.f, 0.f, 0.f};
-  key.size_mm = {90.f, 120.f};
-  key.intensity = 6.f;
-  s.lights.push_back(key);
+  s.lights.push_back(key_light({-150.f, 120.f, 300.f}, {90.f, 120.f}, 6.f));
   RenderSettings rs;
   rs.width = rs.height = 32;
   rs.spp = 64;
