@@ -337,7 +337,7 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
       return std::nullopt;
     };
     const WalkResult walk = random_walk(medium, offset(hit.p, hit.ng, in), in, walk_rng, settings_.sss_max_steps,
-                                        boundary, WalkGuide{v.ng, kGuideProbability}, first_u);
+                                        boundary, WalkGuide{v.ng, kGuideProbability}, first_u, path.beta);
     if (!walk.exited) continue;
     // The exit point is a Lambertian vertex facing out of the medium.
     const glm::vec3 wng = glm::dot(exit_hit.ng, walk.direction) > 0.f ? exit_hit.ng : -exit_hit.ng;

@@ -3,8 +3,9 @@
 // Arnold). In: a medium given by a multiple-scattering albedo and a mean free path per channel
 // (mm), an entry point and direction, a random stream, and a boundary query (the next surface
 // along a ray). Out: where and in which direction the walk leaves the medium and the spectral
-// throughput weight. Distances are sampled from one channel chosen by throughput, weighted by
-// the one-sample MIS over all three channels (spectral MIS), so no channel is starved.
+// throughput weight. Distances are sampled from one channel chosen by throughput (the path's
+// times the walk's), weighted by the one-sample MIS over all three channels (spectral MIS), so no
+// channel is starved.
 #include <cmath>
 #include <optional>
 
@@ -45,7 +46,7 @@ float dwivedi_nu0(float alpha);
 // divides the walk's transport by the mixture (1 - guide) P_classic + guide P_guided of the two
 // whole-walk pdfs, kept as the classic-normalised throughput and the log of P_guided / P_classic.
 // The three channels are combined by spectral MIS at every flight (the channel drawn in
-// proportion to that throughput), inside each technique's pdf.
+// proportion to that throughput times the path's), inside each technique's pdf.
 //
 // Why whole walks: mixing the techniques step by step instead (each flight's pdf the mixture)
 // is also unbiased, but then each step where the guide is wrong (the walk heading away from the
@@ -75,10 +76,17 @@ inline glm::vec3 around(glm::vec3 axis, float mu, float phi) {
 // `boundary(origin, dir, t_max)` returns the distance to the first surface within t_max, if any.
 // `first_u`, when given, holds two uniforms for the first step (the hero channel and the first
 // flight distance) so that a caller can stratify them across samples; otherwise `rng` draws them.
+// `path_weight` is the throughput the path brings to the walk (the caller multiplies the result
+// by it): hero channels are drawn in proportion to path_weight * the walk's throughput, as Cycles
+// does, so the product the caller keeps, not each factor, is what spectral MIS bounds. A walk
+// entered by a path that an earlier walk left mostly red then draws mostly red flights, where
+// drawing by its own throughput alone would multiply a red-heavy path by a second factor of up
+// to 3 in red (the heavy tail of the light skin passes to skin). Unbiased for any weight, as
+// every channel the product can reach keeps a non-zero probability.
 template <class Boundary>
 WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, int max_steps,
                        Boundary&& boundary, const WalkGuide& guide = {},
-                       const float* first_u = nullptr) {
+                       const float* first_u = nullptr, glm::vec3 path_weight = glm::vec3(1.f)) {
   WalkResult r;
   detail::DwivediLobe lobe[3];
   for (int c = 0; c < 3; ++c) {
@@ -99,9 +107,10 @@ WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, in
   };
   for (int step = 0; step < max_steps; ++step) {
     r.steps = step + 1;
-    const float sum = throughput.x + throughput.y + throughput.z;
+    const glm::vec3 lead = throughput * path_weight;
+    const float sum = lead.x + lead.y + lead.z;
     if (!(sum > 0.f)) return r;
-    const glm::vec3 prob = throughput / sum;
+    const glm::vec3 prob = lead / sum;
     // Pick the channel (by throughput) and, after the first flight, the direction.
     const float uc = (step == 0 && first_u) ? first_u[0] : rng.next_float();
     const int c = uc < prob.x ? 0 : (uc < prob.x + prob.y ? 1 : 2);

@@ -174,6 +174,42 @@ TEST(RandomWalk, RotatedFirstStepsStayUnbiasedAndCutChromaNoise) {
   }
 }
 
+TEST(RandomWalk, PathWeightLeadsTheChannelsAndKeepsTheMean) {
+  // A path that a first walk left red-heavy enters skin again. Drawing the hero channels by the
+  // path's weight times the walk's throughput keeps the mean of the product the path carries
+  // and lowers its second moment (the heavy tail of skin lit by other skin).
+  Medium m;
+  m.sigma_t = {0.77f, 1.05f, 1.49f};
+  m.albedo = {0.99f, 0.93f, 0.85f};
+  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
+    if (d.z <= 0.f) return std::nullopt;
+    const float t = -o.z / d.z;
+    return t < t_max ? std::optional<float>(t) : std::nullopt;
+  };
+  const glm::vec3 beta(2.4f, 0.4f, 0.2f);
+  const int n = 40000;
+  double second[2] = {0, 0};
+  for (int led = 0; led < 2; ++led) {
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < n; ++i) {
+      Rng rng(hash_words(2468, static_cast<std::uint64_t>(i)));
+      const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, boundary,
+                                       WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, nullptr,
+                                       led ? beta : glm::vec3(1.f));
+      if (!r.exited) continue;
+      const glm::dvec3 carried = glm::dvec3(beta) * glm::dvec3(r.weight);
+      sum += carried;
+      const double lum = carried.x + carried.y + carried.z;
+      second[led] += lum * lum / n;
+    }
+    for (int c = 0; c < 3; ++c) {
+      const double expected = beta[c] * (1.0 - chandrasekhar_h(m.albedo[c], 1.0) * std::sqrt(1.0 - m.albedo[c]));
+      EXPECT_NEAR(sum[c] / n, expected, 0.02 * beta[c] + 0.004) << "channel " << c << " led by the path " << led;
+    }
+  }
+  EXPECT_LT(second[1], 0.85 * second[0]) << "by the walk alone " << second[0];
+}
+
 TEST(RandomWalk, DwivediEigenvalue) {
   // Known values of nu0 (Case & Zweifel): albedo 0.5 -> 1.0440, 0.9 -> 1.9032, 0.99 -> 5.797.
   EXPECT_NEAR(dwivedi_nu0(0.5f), 1.0440f, 0.003f);
