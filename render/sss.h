@@ -81,8 +81,10 @@ inline glm::vec3 around(glm::vec3 axis, float mu, float phi) {
 // does, so the product the caller keeps, not each factor, is what spectral MIS bounds. A walk
 // entered by a path that an earlier walk left mostly red then draws mostly red flights, where
 // drawing by its own throughput alone would multiply a red-heavy path by a second factor of up
-// to 3 in red (the heavy tail of the light skin passes to skin). Unbiased for any weight, as
-// every channel the product can reach keeps a non-zero probability.
+// to 3 in red (the heavy tail of the light skin passes to skin). A tenth of each choice stays
+// with the walk's own throughput (a defensive mixture), so a channel the path barely carries
+// keeps a probability; a channel it does not carry at all (a pure-cyan surface's red) is not
+// walked, and Russian roulette judges the product. Unbiased for any weight >= 0.
 template <class Boundary>
 WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, int max_steps,
                        Boundary&& boundary, const WalkGuide& guide = {},
@@ -97,7 +99,9 @@ WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, in
   constexpr float kIsotropic = 1.f / (4.f * kPi);
   // The technique, once for the whole walk.
   const bool guided = g > 0.f && rng.next_float() < g;
-  glm::vec3 throughput(1.f);  // transport / P_classic (classic-normalised)
+  // transport / P_classic (classic-normalised), over the channels the path carries
+  glm::vec3 throughput(path_weight.x > 0.f, path_weight.y > 0.f, path_weight.z > 0.f);
+  const float most_carried = std::max(path_weight.x, std::max(path_weight.y, path_weight.z));
   double log_ratio = 0.0;     // log(P_guided / P_classic) of the walk so far
   float rr_scale = 1.f;       // 1 / the Russian roulette survival probabilities
   // The walk's weight per unit of `throughput`: P_classic / mixture pdf.
@@ -107,11 +111,14 @@ WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, in
   };
   for (int step = 0; step < max_steps; ++step) {
     r.steps = step + 1;
-    const glm::vec3 lead = throughput * path_weight;
-    const float sum = lead.x + lead.y + lead.z;
+    const float sum = throughput.x + throughput.y + throughput.z;
     if (!(sum > 0.f)) return r;
-    const glm::vec3 prob = lead / sum;
-    // Pick the channel (by throughput) and, after the first flight, the direction.
+    const glm::vec3 lead = throughput * path_weight;
+    const float lead_sum = lead.x + lead.y + lead.z;
+    constexpr float kOwn = 0.1f;  // the defensive share
+    const glm::vec3 prob = lead_sum > 0.f ? (1.f - kOwn) * lead / lead_sum + kOwn * throughput / sum
+                                          : throughput / sum;
+    // Pick the channel (by `prob`) and, after the first flight, the direction.
     const float uc = (step == 0 && first_u) ? first_u[0] : rng.next_float();
     const int c = uc < prob.x ? 0 : (uc < prob.x + prob.y ? 1 : 2);
     const bool sampled_dir = step > 0;
@@ -157,10 +164,12 @@ WalkResult random_walk(const Medium& m, glm::vec3 p, glm::vec3 dir, Rng& rng, in
     }
     p += dir * t;
     // Russian roulette once the walk carries little, judged on the classic-normalised
-    // throughput: the MIS factor stays at most 1 / (1 - guide) whatever the walk does later, so
-    // a survivor's weight stays bounded (judging the full weight would let a guided walk that is
-    // rouletted while its MIS factor is small grow without bound afterwards).
-    const float q = std::max(throughput.x, std::max(throughput.y, throughput.z)) * rr_scale;
+    // throughput times the path's weight (over its largest channel): the MIS factor stays at
+    // most 1 / (1 - guide) whatever the walk does later, so a survivor's weight stays bounded
+    // (judging the full weight would let a guided walk that is rouletted while its MIS factor
+    // is small grow without bound afterwards).
+    const glm::vec3 kept = throughput * path_weight;
+    const float q = std::max(kept.x, std::max(kept.y, kept.z)) / most_carried * rr_scale;
     if (q < 0.1f) {
       if (rng.next_float() >= q * 10.f) return r;
       rr_scale /= q * 10.f;

@@ -210,6 +210,39 @@ TEST(RandomWalk, PathWeightLeadsTheChannelsAndKeepsTheMean) {
   EXPECT_LT(second[1], 0.85 * second[0]) << "by the walk alone " << second[0];
 }
 
+TEST(RandomWalk, AChannelThePathDoesNotCarryIsNotWalked) {
+  // A path off a pure-cyan surface carries no red: the walk never draws red flights, returns no
+  // red weight (nothing that the caller's 0 could turn into NaN), and keeps green and blue
+  // unbiased.
+  Medium m;
+  m.sigma_t = {0.3f, 1.05f, 1.49f};  // red travels far
+  m.albedo = {0.999f, 0.93f, 0.85f};
+  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
+    if (d.z <= 0.f) return std::nullopt;
+    const float t = -o.z / d.z;
+    return t < t_max ? std::optional<float>(t) : std::nullopt;
+  };
+  const int n = 40000;
+  glm::dvec3 sum(0.0);
+  float most = 0.f;
+  for (int i = 0; i < n; ++i) {
+    Rng rng(hash_words(1357, static_cast<std::uint64_t>(i)));
+    const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, boundary,
+                                     WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, nullptr,
+                                     glm::vec3(0.f, 0.5f, 0.25f));
+    if (!r.exited) continue;
+    EXPECT_EQ(r.weight.x, 0.f);
+    most = std::max(most, std::max(r.weight.y, r.weight.z));
+    sum += glm::dvec3(r.weight);
+  }
+  EXPECT_TRUE(std::isfinite(most));
+  EXPECT_LT(most, 12.f);
+  for (int c = 1; c < 3; ++c) {
+    const double expected = 1.0 - chandrasekhar_h(m.albedo[c], 1.0) * std::sqrt(1.0 - m.albedo[c]);
+    EXPECT_NEAR(sum[c] / n, expected, 0.02) << "channel " << c;
+  }
+}
+
 TEST(RandomWalk, DwivediEigenvalue) {
   // Known values of nu0 (Case & Zweifel): albedo 0.5 -> 1.0440, 0.9 -> 1.9032, 0.99 -> 5.797.
   EXPECT_NEAR(dwivedi_nu0(0.5f), 1.0440f, 0.003f);
