@@ -10,20 +10,30 @@
 namespace mien::render {
 namespace {
 
+// The boundary z = 0 of a semi-infinite medium below it (index-matched).
+std::optional<float> half_space(glm::vec3 o, glm::vec3 d, float t_max) {
+  if (d.z <= 0.f) return std::nullopt;
+  const float t = -o.z / d.z;
+  return t < t_max ? std::optional<float>(t) : std::nullopt;
+}
+
+// A medium with skin's ordering of the channels: red scatters most and travels farthest.
+Medium skin_like() {
+  Medium m;
+  m.sigma_t = {0.77f, 1.05f, 1.49f};
+  m.albedo = {0.99f, 0.93f, 0.85f};
+  return m;
+}
+
 // A semi-infinite medium below z = 0, entered at the origin straight down (collimated, normal
 // incidence, index-matched boundary).
 glm::vec3 mean_exit_weight(const Medium& m, int walks, int max_steps, double* exit_fraction,
                            float guide = 0.f) {
-  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
-    if (d.z <= 0.f) return std::nullopt;
-    const float t = -o.z / d.z;
-    return t < t_max ? std::optional<float>(t) : std::nullopt;
-  };
   glm::dvec3 sum(0.0);
   int exited = 0;
   for (int i = 0; i < walks; ++i) {
     Rng rng(hash_words(1234, static_cast<std::uint64_t>(i)));
-    const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, max_steps, boundary,
+    const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, max_steps, half_space,
                                       WalkGuide{glm::vec3(0.f, 0.f, 1.f), guide});
     if (r.exited) {
       ++exited;
@@ -135,14 +145,7 @@ TEST(RandomWalk, RotatedFirstStepsStayUnbiasedAndCutChromaNoise) {
   // rotated by k/3, so each channel leads one of them. Each walk alone is still an ordinary
   // walk (the mean matches the analytic albedo), and the three-walk average's colour (R - B)
   // varies less than with three independent walks.
-  Medium m;
-  m.sigma_t = {0.77f, 1.05f, 1.49f};
-  m.albedo = {0.99f, 0.93f, 0.85f};
-  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
-    if (d.z <= 0.f) return std::nullopt;
-    const float t = -o.z / d.z;
-    return t < t_max ? std::optional<float>(t) : std::nullopt;
-  };
+  const Medium m = skin_like();
   const int groups = 6000;
   double rotated_var = 0;
   for (bool rotated : {true, false}) {
@@ -157,7 +160,7 @@ TEST(RandomWalk, RotatedFirstStepsStayUnbiasedAndCutChromaNoise) {
         float first[2] = {std::fmod(u0 + k / 3.f, 1.f), std::fmod(u1 + k * r2::kY, 1.f)};
         if (!rotated) first[0] = rng.next_float(), first[1] = rng.next_float();
         const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000,
-                                         boundary, WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, first);
+                                         half_space, WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, first);
         if (r.exited) group += glm::dvec3(r.weight) / 3.0;
       }
       sum += group;
@@ -178,14 +181,7 @@ TEST(RandomWalk, PathWeightLeadsTheChannelsAndKeepsTheMean) {
   // A path that a first walk left red-heavy enters skin again. Drawing the hero channels by the
   // path's weight times the walk's throughput keeps the mean of the product the path carries
   // and lowers its second moment (the heavy tail of skin lit by other skin).
-  Medium m;
-  m.sigma_t = {0.77f, 1.05f, 1.49f};
-  m.albedo = {0.99f, 0.93f, 0.85f};
-  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
-    if (d.z <= 0.f) return std::nullopt;
-    const float t = -o.z / d.z;
-    return t < t_max ? std::optional<float>(t) : std::nullopt;
-  };
+  const Medium m = skin_like();
   const glm::vec3 beta(2.4f, 0.4f, 0.2f);
   const int n = 40000;
   double second[2] = {0, 0};
@@ -193,7 +189,7 @@ TEST(RandomWalk, PathWeightLeadsTheChannelsAndKeepsTheMean) {
     glm::dvec3 sum(0.0);
     for (int i = 0; i < n; ++i) {
       Rng rng(hash_words(2468, static_cast<std::uint64_t>(i)));
-      const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, boundary,
+      const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, half_space,
                                        WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, nullptr,
                                        led ? beta : glm::vec3(1.f));
       if (!r.exited) continue;
@@ -217,17 +213,12 @@ TEST(RandomWalk, AChannelThePathDoesNotCarryIsNotWalked) {
   Medium m;
   m.sigma_t = {0.3f, 1.05f, 1.49f};  // red travels far
   m.albedo = {0.999f, 0.93f, 0.85f};
-  auto boundary = [](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
-    if (d.z <= 0.f) return std::nullopt;
-    const float t = -o.z / d.z;
-    return t < t_max ? std::optional<float>(t) : std::nullopt;
-  };
   const int n = 40000;
   glm::dvec3 sum(0.0);
   float most = 0.f;
   for (int i = 0; i < n; ++i) {
     Rng rng(hash_words(1357, static_cast<std::uint64_t>(i)));
-    const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, boundary,
+    const WalkResult r = random_walk(m, glm::vec3(0.f), glm::vec3(0.f, 0.f, -1.f), rng, 100000, half_space,
                                      WalkGuide{glm::vec3(0.f, 0.f, 1.f), 0.75f}, nullptr,
                                      glm::vec3(0.f, 0.5f, 0.25f));
     if (!r.exited) continue;
