@@ -81,7 +81,7 @@ inline glm::vec3 around(glm::vec3 axis, float mu, float phi) {
 // does, so the product the caller keeps, not each factor, is what spectral MIS bounds. A walk
 // entered by a path that an earlier walk left mostly red then draws mostly red flights, where
 // drawing by its own throughput alone would multiply a red-heavy path by a second factor of up
-// to 3 in red (the heavy tail of the light skin passes to skin). A tenth of each choice stays
+// to 3 in red (the heavy tail of light passed from skin to skin). A tenth of each choice stays
 // with the walk's own throughput (a defensive mixture), so a channel the path barely carries
 // keeps a probability; a channel it does not carry at all (a pure-cyan surface's red) is not
 // walked, and Russian roulette judges the product. Unbiased for any weight >= 0.

@@ -207,9 +207,8 @@ TEST(RandomWalk, PathWeightLeadsTheChannelsAndKeepsTheMean) {
 }
 
 TEST(RandomWalk, AChannelThePathDoesNotCarryIsNotWalked) {
-  // A path off a pure-cyan surface carries no red: the walk never draws red flights, returns no
-  // red weight (nothing that the caller's 0 could turn into NaN), and keeps green and blue
-  // unbiased.
+  // A path off a pure-cyan surface carries no red: the walk returns no red weight (nothing that
+  // the caller's 0 could turn into NaN), keeps green and blue bounded and unbiased.
   Medium m;
   m.sigma_t = {0.3f, 1.05f, 1.49f};  // red travels far
   m.albedo = {0.999f, 0.93f, 0.85f};
