@@ -23,7 +23,7 @@ constexpr std::uint32_t kDirection = 4;          // 2D: the BSDF direction (or w
 constexpr std::uint32_t kRoulette = 6;           // Russian roulette
 constexpr std::uint32_t kWalkChannel = 7;        // first hero channel of a subsurface walk
 constexpr std::uint32_t kExitLightPoint = 8;     // 2D: light point for the walk's exit
-constexpr std::uint32_t kExitChoiceFlight = 10;  // 2D: exit light choice, first walk flight
+constexpr std::uint32_t kExitChoiceFlight = 10;  // 2D: exit light choice (over kSplitLights lights), first walk flight
 constexpr std::uint32_t kEnvironment = 12;       // 2D: environment map NEE
 constexpr std::uint32_t kExitEnvironment = 14;   // 2D: environment map NEE at the walk's exit
 }  // namespace dims
@@ -32,6 +32,12 @@ constexpr std::uint32_t kFirstBounceDim = 4;  // 0-1 filter, 2-3 lens
 // Split copies of a stratified value are rotated by r2:: offsets (render/sampler.h).
 using r2::kGolden;
 constexpr float kR2x = r2::kX, kR2y = r2::kY;
+
+// Walk exits sample every area light (light splitting) when there are at most this many; with
+// more, each exit chooses one as other vertices do. Choosing among the studio's key, fill and rim
+// left the count of key samples among a camera sample's three exits at two or three, a
+// fluctuation of the skin's main light from sample to sample that splitting removes.
+constexpr size_t kSplitLights = 4;
 
 // Share of Dwivedi-guided steps in the subsurface walk (render/sss.h).
 constexpr float kGuideProbability = 0.75f;
@@ -87,6 +93,7 @@ struct Integrator::Path {
   bool prev_delta = true;   // the camera, or a smooth dielectric bounce
   float prev_pdf = 0.f;     // solid-angle pdf of the last non-delta BSDF sample
   glm::vec3 prev_p{0.f}, prev_ng{0.f};  // that vertex and its geometric normal (light choice)
+  bool prev_each_light = false;         // that vertex sampled every area light (light splitting)
   // No non-delta vertex yet (the camera, then smooth dielectric bounces): only such a path
   // sees the cornea; after a diffuse, glossy or subsurface vertex, rays see the scene as
   // shadow rays do (EmbreeScene: the cornea lets them through).
@@ -105,6 +112,7 @@ struct Integrator::Path {
     prev_pdf = pdf;
     prev_p = p;
     prev_ng = ng;
+    prev_each_light = false;
     camera_chain = false;
   }
 };
@@ -149,7 +157,7 @@ Integrator::Integrator(const EmbreeScene& accel, const LightSet& lights, const E
 
 template <class Eval>
 void Integrator::sample_direct(Path& path, glm::vec3 p, glm::vec3 ng, glm::vec3 u_light, glm::vec2 u_env,
-                               glm::vec3 weight, const Eval& eval) const {
+                               glm::vec3 weight, const Eval& eval, bool each_light) const {
   auto connect = [&](glm::vec3 wi, float distance, glm::vec3 radiance, float light_pdf, bool mis) {
     if (glm::dot(wi, ng) <= 0.f) return;
     float bsdf_pdf = 0.f;
@@ -170,8 +178,13 @@ void Integrator::sample_direct(Path& path, glm::vec3 p, glm::vec3 ng, glm::vec3 
     }
   };
   LightSample ls;
-  if (use_nee_ && lights_.sample(p, ng, u_light.z, {u_light.x, u_light.y}, &ls))
+  if (use_nee_ && each_light) {
+    for (size_t i = 0; i < lights_.size(); ++i)
+      if (lights_.sample_each(i, p, {u_light.x, u_light.y}, &ls))
+        connect(ls.wi, ls.distance, ls.radiance, ls.pdf, use_bsdf_lights_);
+  } else if (use_nee_ && lights_.sample(p, ng, u_light.z, {u_light.x, u_light.y}, &ls)) {
     connect(ls.wi, ls.distance, ls.radiance, ls.pdf, use_bsdf_lights_);
+  }
   glm::vec3 wi, le;
   float pdf = 0.f;
   if (env_nee_ && env_.sample(u_env, &wi, &le, &pdf)) connect(wi, kInf, le, pdf, true);
@@ -180,7 +193,9 @@ void Integrator::sample_direct(Path& path, glm::vec3 p, glm::vec3 ng, glm::vec3 
 bool Integrator::add_emission(Path& path, bool found, const SurfaceHit& hit) const {
   float tl = 0.f, lpdf = 0.f;
   glm::vec3 le;
-  if (!lights_.intersect(path.ray, found ? hit.t : kInf, path.prev_p, path.prev_ng, &tl, &le, &lpdf)) return false;
+  if (!lights_.intersect(path.ray, found ? hit.t : kInf, path.prev_p, path.prev_ng, &tl, &le, &lpdf,
+                         path.prev_each_light))
+    return false;
   const float w = path.coat_direct_done ? 0.f
                   : (path.prev_delta || !use_nee_) ? 1.f
                                                    : power_heuristic(path.prev_pdf, lpdf);
@@ -229,10 +244,21 @@ bool Integrator::subsurface_bounce(Path& path, const Vertex& v, const BounceSamp
   const bool coat_direct = v.bounce == 0 && use_nee_ && use_bsdf_lights_ && !env_nee_ && p_spec > 0.f;
   coat_direct_light(path, v, u, coat, p_spec, coat_direct);
   const float u_lobe = u.get1d(dims::kLobe);
-  if (u_lobe < p_spec) return coat_reflection(path, v, u, coat, u_lobe, p_spec, coat_direct);
-  path.beta *= (1.f - fr) / (1.f - p_spec);
+  // The walks light their exits in every sample, with the weight 1 - fr of what enters the
+  // skin; only the path's continuation chooses between the coat's reflection (p_spec) and the
+  // first walk's exit (1 - p_spec). Choosing the whole lobe instead left a sample without its
+  // subsurface light at probability p_spec, up to a half at grazing angles: the noise of the
+  // face's silhouette and sides.
+  const Lobe lobe = path.lobe;
+  const glm::vec3 beta = path.beta;
+  const bool coat_goes_on = u_lobe < p_spec;
+  path.beta *= 1.f - fr;
   if (path.lobe == Lobe::None) path.lobe = Lobe::Subsurface;
-  return random_walks(path, v, u, coat);
+  const bool walk_goes_on = random_walks(path, v, u, coat, 1.f / (1.f - p_spec), !coat_goes_on);
+  if (!coat_goes_on) return walk_goes_on;
+  path.beta = beta;
+  path.lobe = lobe;
+  return coat_reflection(path, v, u, coat, u_lobe, p_spec, coat_direct);
 }
 
 // The coat's direct light: n_coat light samples (rotated copies of the bounce's light sample,
@@ -296,11 +322,14 @@ bool Integrator::coat_reflection(Path& path, const Vertex& v, const BounceSample
 }
 
 // Walk splitting: at a camera-visible subsurface hit several walks share the sample; each
-// lights its exit by next-event estimation with weight 1/N and only the first continues the
-// path (as a Lambertian vertex at its exit). Walk k's first hero channel, first flight and exit
+// lights its exit by next-event estimation (every area light, see kSplitLights; the
+// environment) with weight 1/N and only the first continues the path (as a Lambertian vertex at
+// its exit; with `continue_path`, its weight scaled by `continuation_scale`, the inverse of
+// the probability that the walks were chosen to go on). Walk k's first hero channel, first flight and exit
 // light sample are the first walk's values rotated by k/N (each walk alone is distributed as
 // one unsplit walk, so the sum stays unbiased), so with N = 3 every channel leads a walk.
-bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& u, const SpecularCoat& coat) const {
+bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& u, const SpecularCoat& coat,
+                              float continuation_scale, bool continue_path) const {
   const SurfaceHit& hit = v.hit;
   const Medium medium = medium_from_albedo(v.sp.albedo, v.sp.mfp_mm);
   const unsigned tissue = walk_mask(hit.part);  // the walk stays in its own tissue
@@ -312,6 +341,7 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
   const glm::vec2 u_select_flight0 = u.get2d(dims::kExitChoiceFlight);
   const glm::vec2 u_env0 = u.get2d(dims::kExitEnvironment);
   const auto bounce_stream = static_cast<std::uint32_t>(v.bounce);
+  const bool each_light = lights_.size() <= kSplitLights;
   glm::vec3 walk0_weight(0.f);
   glm::vec3 xp(0.f), xng(0.f), xn(0.f);
   Rng rng(u.stream_seed(bounce_stream));
@@ -351,7 +381,8 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
                     const float c = std::max(0.f, glm::dot(wi, wn));
                     *fd = glm::vec3(c / kPi);
                     *pdf = c / kPi;
-                  });
+                  },
+                  each_light);
     if (k == 0) {
       walk0_weight = walk.weight;
       xp = walk.position;
@@ -360,12 +391,13 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
       rng = walk_rng;
     }
   }
-  if (!(max3(walk0_weight) > 0.f)) return false;
-  path.beta *= walk0_weight;
+  if (!continue_path || !(max3(walk0_weight) > 0.f)) return false;
+  path.beta *= walk0_weight * continuation_scale;
   const Frame xf(xn);
   const glm::vec3 wi = xf.to_world(sample_cosine_hemisphere({rng.next_float(), rng.next_float()}));
   if (glm::dot(wi, xng) <= 0.f) return false;
   path.continue_along(Ray{offset(xp, xng, wi), wi}, std::max(0.f, glm::dot(wi, xn)) / kPi, xp, xng);
+  path.prev_each_light = each_light;
   return true;
 }
 

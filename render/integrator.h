@@ -75,9 +75,10 @@ class Integrator {
   // Next-event estimation at p to one area light (u_light: point xy, choice z) and, for a
   // lat-long map, to the environment (u_env), scaled by `weight`; eval(wi, &pdf, &f_diffuse,
   // &f_specular) gives the lobes' f*cos and their sampling pdf for MIS.
+  // With `each_light` every area light is sampled once instead of one chosen (light splitting).
   template <class Eval>
   void sample_direct(Path& path, glm::vec3 p, glm::vec3 ng, glm::vec3 u_light, glm::vec2 u_env, glm::vec3 weight,
-                     const Eval& eval) const;
+                     const Eval& eval, bool each_light = false) const;
   // The lobes. Each returns false when the path ends at this vertex.
   void dielectric_bounce(Path& path, const Vertex& v, const BounceSampler& u) const;
   bool subsurface_bounce(Path& path, const Vertex& v, const BounceSampler& u) const;
@@ -85,7 +86,8 @@ class Integrator {
                          bool coat_direct) const;
   bool coat_reflection(Path& path, const Vertex& v, const BounceSampler& u, const SpecularCoat& coat, float u_lobe,
                        float p_spec, bool coat_direct) const;
-  bool random_walks(Path& path, const Vertex& v, const BounceSampler& u, const SpecularCoat& coat) const;
+  bool random_walks(Path& path, const Vertex& v, const BounceSampler& u, const SpecularCoat& coat,
+                    float continuation_scale, bool continue_path) const;
   bool diffuse_bounce(Path& path, const Vertex& v, const BounceSampler& u) const;
   bool russian_roulette(Path& path, int bounce, const BounceSampler& u) const;
 

@@ -103,6 +103,10 @@ bool LightSet::sample(glm::vec3 from, glm::vec3 normal, float u_select, glm::vec
   return true;
 }
 
+bool LightSet::sample_each(size_t i, glm::vec3 from, glm::vec2 u, LightSample* s) const {
+  return i < lights_.size() && sample_point(lights_[i], from, u, s);
+}
+
 bool LightSet::sample(glm::vec3 from, float u_select, glm::vec2 u, LightSample* s) const {
   if (lights_.empty()) return false;
   const size_t i = std::min<size_t>(
@@ -157,7 +161,7 @@ bool LightSet::intersect(const Ray& ray, float t_max, float* t, glm::vec3* radia
 }
 
 bool LightSet::intersect(const Ray& ray, float t_max, glm::vec3 from, glm::vec3 normal, float* t,
-                         glm::vec3* radiance, float* pdf) const {
+                         glm::vec3* radiance, float* pdf, bool each) const {
   size_t found = lights_.size();
   float t_hit = 0.f;
   for (size_t i = 0; i < lights_.size(); ++i) {
@@ -174,8 +178,8 @@ bool LightSet::intersect(const Ray& ray, float t_max, glm::vec3 from, glm::vec3 
   const glm::vec3 q = ray.origin + t_hit * ray.dir;
   const float d2 = glm::dot(q - from, q - from);
   const float cos_l = std::abs(glm::dot(glm::normalize(q - from), e.normal));
-  float choice = e.select_pdf;
-  if (glm::dot(normal, normal) > 0.f && lights_.size() <= kMaxSpatial) {
+  float choice = each ? 1.f : e.select_pdf;
+  if (!each && glm::dot(normal, normal) > 0.f && lights_.size() <= kMaxSpatial) {
     float probs[kMaxSpatial];
     select_probabilities(from, normal, probs);
     choice = probs[found];

@@ -34,13 +34,18 @@ class LightSet {
   // among the lights that can reach the receiver at all; lights wholly below its plane or facing
   // away are never chosen. A zero normal falls back to the choice by power.
   bool sample(glm::vec3 from, glm::vec3 normal, float u_select, glm::vec2 u, LightSample* s) const;
+  // Light splitting: a point on light i (0 <= i < size()) seen from `from`, with the pdf of
+  // that point alone, for a receiver that samples every light once instead of choosing one.
+  size_t size() const { return lights_.size(); }
+  bool sample_each(size_t i, glm::vec3 from, glm::vec2 u, LightSample* s) const;
   // The closest light the ray hits before t_max: its distance, radiance and the pdf sample()
   // would have given that direction (from the ray's origin, lights chosen by power).
   bool intersect(const Ray& ray, float t_max, float* t, glm::vec3* radiance, float* pdf) const;
   // The same with the pdf sample(from, normal, ...) would have given (`from` is the receiver the
-  // ray left, before any offset of its origin).
+  // ray left, before any offset of its origin), or with `each`, the pdf sample_each() would have
+  // given (the receiver sampled every light).
   bool intersect(const Ray& ray, float t_max, glm::vec3 from, glm::vec3 normal, float* t,
-                 glm::vec3* radiance, float* pdf) const;
+                 glm::vec3* radiance, float* pdf, bool each = false) const;
   // Total emitted power (radiance * area * pi, summed over channels' mean) — for tests.
   float total_power() const;
 

@@ -139,6 +139,35 @@ TEST(Renderer, WalkSplittingKeepsTheMeanAndLowersTheNoise) {
   EXPECT_LT(error(split), 0.75 * error(one));
 }
 
+TEST(Renderer, EveryCameraSampleOnSkinGetsItsSubsurfaceLight) {
+  // The walks light their exits whichever lobe the path goes on by: at one sample per pixel no
+  // lit pixel of a coated subsurface sphere lacks subsurface light. (Choosing the whole lobe
+  // left it out of p_spec of the samples, 5 % head-on and up to half at grazing angles: 13 % of
+  // this sphere's pixels.)
+  Material m;
+  m.kind = Material::Kind::Subsurface;
+  m.albedo = {0.8f, 0.45f, 0.3f};
+  m.mfp_mm = {3.f, 1.5f, 0.8f};
+  m.roughness = 0.3f;
+  Scene s = sphere_scene(m);
+  s.environment = Environment::uniform(glm::vec3(0.f));
+  s.lights.push_back(key_light({0.f, 0.f, 400.f}, {300.f, 300.f}, 4.f));  // beside the camera
+  RenderSettings rs;
+  rs.width = rs.height = 48;
+  rs.spp = 1;
+  rs.sss_walks = 3;  // (one walk alone fails to exit lit skin in a few per cent of samples)
+  const Image img = render_frame(s, rs);
+  const ImageLayer *beauty = img.find("beauty"), *sss = img.find("sss");
+  int covered = 0, dark = 0;
+  for (size_t i = 0; i < static_cast<size_t>(img.width) * img.height; ++i) {
+    if (beauty->pixels[i * 4 + 3] < 1.f) continue;
+    ++covered;
+    if (!(sss->pixels[i * 3] > 0.f)) ++dark;
+  }
+  ASSERT_GT(covered, 500);
+  EXPECT_LT(dark, covered / 100) << dark << " of " << covered << " covered pixels without subsurface light";
+}
+
 TEST(Renderer, SubsurfaceDoesNotDependOnTriangleWinding) {
   Material m;
   m.kind = Material::Kind::Subsurface;
@@ -387,6 +416,48 @@ TEST(Renderer, CoatDirectLightAgreesWithEachStrategyAlone) {
   const double sharp_nee = covered_mean(render_frame(s, rs), "specular").x;
   EXPECT_GT(sharp_nee, 0.001);
   EXPECT_NEAR(sharp_mis, sharp_nee, 0.1 * sharp_nee);
+}
+
+TEST(Renderer, SkinUnderCloseLightsAgreesWithEachStrategyAlone) {
+  // Walk exits sample every area light (up to a few; beyond, they choose one), and the path's
+  // continuation from the first walk's exit weighs the lights it hits against that; the walks
+  // light their exits in every sample and only the continuation chooses between the coat and
+  // the walk. The subsurface light agrees with NEE alone and with BSDF sampling alone. Large,
+  // close lights, so that the continuation meets them often: a wrong MIS weight (the choice's
+  // pdf) or a wrong lobe weight (the exits' light scaled like the continuation) shows.
+  Material skin;
+  skin.kind = Material::Kind::Subsurface;
+  skin.albedo = {0.7f, 0.45f, 0.35f};
+  skin.mfp_mm = {2.f, 1.f, 0.6f};
+  skin.roughness = 0.3f;
+  for (int lights : {3, 6}) {
+    Scene s = sphere_scene(skin);
+    s.environment = Environment::uniform(glm::vec3(0.f));
+    for (int i = 0; i < lights; ++i) {
+      const float a = 6.2832f * static_cast<float>(i) / static_cast<float>(lights);
+      const float size = lights == 3 ? 220.f : 110.f;  // the panels do not overlap
+      s.lights.push_back(key_light({180.f * std::cos(a), 180.f * std::sin(a), 160.f}, {size, size},
+                                   i == 0 ? 4.f : 0.5f + 0.25f * static_cast<float>(i)));
+    }
+    RenderSettings rs;
+    rs.width = rs.height = 32;
+    rs.spp = 64;
+    rs.max_bounces = 2;
+    glm::dvec3 sss[3];
+    int k = 0;
+    for (auto mode : {RenderSettings::LightSampling::Mis, RenderSettings::LightSampling::LightsOnly,
+                      RenderSettings::LightSampling::BsdfOnly}) {
+      rs.light_sampling = mode;
+      sss[k++] = covered_mean(render_frame(s, rs), "sss");
+    }
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_GT(sss[1][c], 0.01) << lights << " lights, channel " << c;
+      EXPECT_NEAR(sss[0][c], sss[1][c], 0.015 * sss[1][c]) << lights << " lights, channel " << c;
+      if (lights == 3) {  // (BSDF sampling alone finds the six small panels too rarely to be close)
+        EXPECT_NEAR(sss[0][c], sss[2][c], 0.04 * sss[1][c]) << lights << " lights, channel " << c;
+      }
+    }
+  }
 }
 
 TEST(Renderer, DepthAndNormalAovsOnAKnownPlane) {
