@@ -29,6 +29,15 @@ Material diffuse(glm::vec3 albedo) {
   return m;
 }
 
+// An absorbing, coloured subsurface material, red scattering furthest as in skin.
+Material coloured_subsurface() {
+  Material m;
+  m.kind = Material::Kind::Subsurface;
+  m.albedo = {0.8f, 0.45f, 0.3f};
+  m.mfp_mm = {3.f, 1.5f, 0.8f};
+  return m;
+}
+
 Scene sphere_scene(const Material& skin) {
   Scene s;
   s.materials.fill(diffuse(glm::vec3(0.5f)));
@@ -109,10 +118,7 @@ TEST(Renderer, WalkSplittingKeepsTheMeanAndLowersTheNoise) {
   // An absorbing, coloured subsurface sphere under a rect light: three walks per camera hit
   // (one led by each channel) give the same image on average as one walk at three times the
   // samples, and less noise than one walk at the same samples.
-  Material m;
-  m.kind = Material::Kind::Subsurface;
-  m.albedo = {0.8f, 0.45f, 0.3f};
-  m.mfp_mm = {3.f, 1.5f, 0.8f};
+  Material m = coloured_subsurface();
   m.specular = 0.f;
   Scene s = sphere_scene(m);
   s.environment = Environment::uniform(glm::vec3(0.2f));
@@ -144,10 +150,7 @@ TEST(Renderer, EveryCameraSampleOnSkinGetsItsSubsurfaceLight) {
   // lit pixel of a coated subsurface sphere lacks subsurface light. (Choosing the whole lobe
   // left it out of p_spec of the samples, 5 % head-on and up to half at grazing angles: 13 % of
   // this sphere's pixels.)
-  Material m;
-  m.kind = Material::Kind::Subsurface;
-  m.albedo = {0.8f, 0.45f, 0.3f};
-  m.mfp_mm = {3.f, 1.5f, 0.8f};
+  Material m = coloured_subsurface();
   m.roughness = 0.3f;
   Scene s = sphere_scene(m);
   s.environment = Environment::uniform(glm::vec3(0.f));
@@ -425,10 +428,7 @@ TEST(Renderer, SkinUnderCloseLightsAgreesWithEachStrategyAlone) {
   // the walk. The subsurface light agrees with NEE alone and with BSDF sampling alone. Large,
   // close lights, so that the continuation meets them often: a wrong MIS weight (the choice's
   // pdf) or a wrong lobe weight (the exits' light scaled like the continuation) shows.
-  Material skin;
-  skin.kind = Material::Kind::Subsurface;
-  skin.albedo = {0.7f, 0.45f, 0.35f};
-  skin.mfp_mm = {2.f, 1.f, 0.6f};
+  Material skin = coloured_subsurface();
   skin.roughness = 0.3f;
   for (int lights : {3, 6}) {
     Scene s = sphere_scene(skin);
