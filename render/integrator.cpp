@@ -23,7 +23,7 @@ constexpr std::uint32_t kDirection = 4;          // 2D: the BSDF direction (or w
 constexpr std::uint32_t kRoulette = 6;           // Russian roulette
 constexpr std::uint32_t kWalkChannel = 7;        // first hero channel of a subsurface walk
 constexpr std::uint32_t kExitLightPoint = 8;     // 2D: light point for the walk's exit
-constexpr std::uint32_t kExitChoiceFlight = 10;  // 2D: exit light choice (over kSplitLights lights), first walk flight
+constexpr std::uint32_t kExitChoiceFlight = 10;  // 2D: exit light choice (more than kSplitLights lights), first walk flight
 constexpr std::uint32_t kEnvironment = 12;       // 2D: environment map NEE
 constexpr std::uint32_t kExitEnvironment = 14;   // 2D: environment map NEE at the walk's exit
 }  // namespace dims
@@ -247,8 +247,8 @@ bool Integrator::subsurface_bounce(Path& path, const Vertex& v, const BounceSamp
   // The walks light their exits in every sample, with the weight 1 - fr of what enters the
   // skin; only the path's continuation chooses between the coat's reflection (p_spec) and the
   // first walk's exit (1 - p_spec). Choosing the whole lobe instead left a sample without its
-  // subsurface light at probability p_spec, up to a half at grazing angles: the noise of the
-  // face's silhouette and sides.
+  // subsurface light at probability p_spec: 5 % head-on, up to a half at grazing angles (the
+  // face's sides and silhouette).
   const Lobe lobe = path.lobe;
   const glm::vec3 beta = path.beta;
   const bool coat_goes_on = u_lobe < p_spec;
