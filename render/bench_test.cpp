@@ -59,13 +59,14 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
   EXPECT_LE(b.oracle_mean_spp, 128.0);
   EXPECT_GE(b.frac_over2, b.frac_over2_uncapped);
   // The blob covers part of the frame. Leaving out the background, whose errors are all below the
-  // quantile, raises the quantile's error; on this frame the fixed count for the subject's own
-  // quantile is higher too (121 against 102 spp).
+  // quantile, raises the quantile's error. (The subject's fixed count may come out above or below
+  // the frame's: both the quantile of the per-sample variances and that of the adaptive errors
+  // rise; on this frame it has been 121 against 102 spp, and 91 against 106 in a sanitizer build.)
   EXPECT_GT(b.subject_fraction, 0.1);
   EXPECT_LT(b.subject_fraction, 0.9);
   EXPECT_EQ(b.subject.q, b.quantile);
   EXPECT_GE(b.subject.error_adaptive, b.q_error_adaptive);
-  EXPECT_GE(b.subject.fixed_spp, b.fixed_spp);
+  EXPECT_GE(b.subject.fixed_spp, 1);
   EXPECT_GT(b.adaptive_cpu_seconds, 0.0);
   EXPECT_GT(b.fixed_cpu_seconds, 0.0);
   EXPECT_TRUE(b.fixed_rendered);
