@@ -882,10 +882,10 @@ TEST(HeadProportions, AlaIsARoundedWingBulgingBeyondItsGroove) {
   // Seen from the front the ala bulges out beyond the alar-facial groove behind it (al-al over
   // ac-ac: 0.42 mm when the ala was a flat lens blended into the cheek).
   const AlaSection& a = ala_section();
-  // [K]'s flare is 0.95 mm for men and 3.6 mm for women; the wing here stands out a little more
-  // than the women's (its back face is steep where it meets the sidewall).
+  // [K]'s flare is 0.95 mm for men and 3.6 mm for women: the wing of the sex-0.5 head stands out
+  // between the two (a little less than their mean since the sidewalls widen down to it).
   EXPECT_GT(a.z_al, a.z_ac);
-  EXPECT_GT(a.al - a.ac, mean("alar_flare"));
+  EXPECT_GT(a.al - a.ac, table().mixed("alar_flare", 1.f));
   EXPECT_LT(a.al - a.ac, 5.f);
 }
 

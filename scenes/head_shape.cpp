@@ -332,6 +332,9 @@ float HeadShape::field(const glm::vec3& P) const {
   const float y_tip = y_sn + 8.f, al = L.nose_half_width;
   f = smin(f, round_cone(p, {0.f, L.y_nasion - 4.f, L.z_face - 7.f}, {0.f, y_sn + 8.f, L.z_face + 3.f}, 5.f, 7.f), 6.f);
   f = smin(f, round_cone(p, {0.f, L.y_nasion - 3.f, L.z_face - 5.f}, {0.f, y_tip + 4.f, z_prn - 6.f}, 4.5f, 5.5f), 5.f);
+  // The sidewalls: from beside the bony dorsum down and out to the alae, so the nose widens as a
+  // pyramid to its base instead of a ridge standing over a wide base.
+  f = smin(f, round_cone(p, {3.5f, L.y_nasion - 14.f, L.z_face - 6.f}, {0.6f * al, y_sn + ala_radius(L) + 3.f, z_sn + 1.f}, 3.5f, 5.f), 6.f);
   // The lobule: the domes side by side, wider than high (the tip's width is about half the alar base's).
   float nose = ellipsoid(p, {0.f, y_tip, z_prn - 7.f}, {0.45f * al, 7.f, 7.f});
   nose = smin(nose, round_cone(p, {0.f, y_sn + 0.5f + 0.5f * L.columella_width, z_sn + 1.f}, {0.f, y_tip - 2.f, z_prn - 5.f},
