@@ -41,17 +41,20 @@ void check_mesh(const surface::RefinedMesh& m, size_t index) {
       throw std::invalid_argument(who + "non-finite position");
 }
 
-unsigned walk_mask(surface::Part part) {
+namespace {
+// The tissue of a part: 0 skin, 1 eye, 2 teeth, 3 mouth (embree_scene.h).
+int walk_tissue(surface::Part part) {
   using P = surface::Part;
   switch (part) {
-    case P::Skin: case P::Lips: case P::Scalp: case P::Brow: case P::Lash: return kMaskWalkSkin;
-    case P::Sclera: case P::Iris: case P::Pupil: case P::Cornea: return kMaskWalkEye;
-    case P::Teeth: return kMaskWalkTeeth;
-    case P::Gums: case P::Tongue: case P::MouthCavity: return kMaskWalkMouth;
+    case P::Skin: case P::Lips: case P::Scalp: case P::Brow: case P::Lash: return 0;
+    case P::Sclera: case P::Iris: case P::Pupil: case P::Cornea: return 1;
+    case P::Teeth: return 2;
+    case P::Gums: case P::Tongue: case P::MouthCavity: return 3;
     case P::Count: break;
   }
-  return kMaskSurface;
+  return 0;
 }
+}  // namespace
 
 EmbreeScene::EmbreeScene(const Scene& scene, bool high_quality) : meshes_(&scene.meshes) {
   device_ = rtcNewDevice(nullptr);
@@ -98,20 +101,36 @@ EmbreeScene::EmbreeScene(const Scene& scene, bool high_quality) : meshes_(&scene
     rtcReleaseGeometry(g);
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id].mesh = mesh_index;
+    geometries_[id].walk = mask & ~(kMaskVisible | kMaskShadow | kMaskSurface);
     geometries_[id].tris = std::move(pair_of);
     triangles_ += tris.size();
   };
 
+  // Walk bodies: a mask bit per (mesh, tissue) in mesh order; past the last bit a tissue's
+  // bodies share the bit of its first.
+  std::map<int, unsigned> first_bit;  // tissue -> the bit of its first body
+  unsigned next_bit = kMaskFirstWalk;
   for (size_t mi = 0; mi < scene.meshes.size(); ++mi) {
     const surface::RefinedMesh& m = scene.meshes[mi];
     check_mesh(m, mi);
     for (const glm::vec3& p : m.P) { lo_ = glm::min(lo_, p); hi_ = glm::max(hi_, p); }
-    // One geometry per walk group (and the cornea apart: shadow rays ignore it).
+    std::map<int, unsigned> body;  // tissue -> this mesh's bit
+    for (surface::Part part : m.tri_parts) {
+      const int tissue = walk_tissue(part);
+      if (body.count(tissue)) continue;
+      const unsigned bit = next_bit != 0u       ? next_bit
+                           : first_bit.count(tissue) ? first_bit.at(tissue)
+                                                     : 1u << 31;
+      if (next_bit != 0u) next_bit <<= 1;
+      body[tissue] = bit;
+      first_bit.try_emplace(tissue, bit);
+    }
+    // One geometry per walk body (and the cornea apart: shadow rays ignore it).
     std::map<unsigned, std::vector<std::uint32_t>> groups;
     for (std::uint32_t t = 0; t < m.triangle_count(); ++t) {
       const surface::Part part = m.tri_parts[t];
       const unsigned shadow = part == surface::Part::Cornea ? 0u : kMaskShadow;
-      groups[kMaskVisible | kMaskSurface | shadow | walk_mask(part)].push_back(t);
+      groups[kMaskVisible | kMaskSurface | shadow | body.at(walk_tissue(part))].push_back(t);
     }
     for (const auto& [mask, tris] : groups) add_triangles(static_cast<int>(mi), m, tris, mask);
   }
@@ -173,6 +192,7 @@ bool EmbreeScene::intersect(const Ray& ray, float t_near, float t_far, SurfaceHi
   ng = len > 0.f ? ng / len : -ray.dir;
   h.ng = ng;
   const Geometry& g = geometries_[rh.hit.geomID];
+  h.walk = g.walk;
   if (g.mesh < 0) {  // hair
     const std::uint32_t seg = rh.hit.primID;
     const glm::vec3 a(hair_.vertices[hair_.segments[seg]]), b(hair_.vertices[hair_.segments[seg] + 1]);

@@ -25,6 +25,7 @@ struct SurfaceHit {
   glm::vec3 pref{0.f};
   glm::vec2 uv{0.f};
   surface::Part part = surface::Part::Skin;
+  unsigned walk = 0;                    // the ray mask of the walk body the hit is on (EmbreeScene)
   bool hair = false;                    // a brow/lash curve
   glm::vec3 hair_tangent{0.f};
   float wrinkle = 0.f;                  // mm
@@ -64,6 +65,7 @@ class EmbreeScene {
  private:
   struct Geometry {
     int mesh = -1;                    // index into meshes_, or -1 for hair
+    unsigned walk = 0;                // its walk body's mask bit
     std::vector<std::uint32_t> tris;  // primID -> its two triangles of the mesh (2 per quad)
   };
   static constexpr std::uint32_t kNoTriangle = ~std::uint32_t{0};
@@ -79,11 +81,13 @@ class EmbreeScene {
 // Ray masks: everything that camera/bounce rays see, what shadow rays see, and the surfaces
 // that bound a subsurface walk (triangles, not hairs).
 inline constexpr unsigned kMaskVisible = 1u, kMaskShadow = 2u, kMaskSurface = 4u;
-// A subsurface walk is bounded only by the surfaces of its own tissue (as Cycles keeps a walk
-// inside its object): skin (skin, lips, scalp, brow and lash skin), the eye, the teeth, the rest
-// of the mouth. So a walk under the chin does not end on the mouth cavity or the teeth behind it.
-inline constexpr unsigned kMaskWalkSkin = 8u, kMaskWalkEye = 16u, kMaskWalkTeeth = 32u,
-                          kMaskWalkMouth = 64u;
-unsigned walk_mask(surface::Part part);
+// A subsurface walk is bounded only by the surfaces of its own body: one tissue of one mesh (as
+// Cycles keeps a walk inside its object). The tissues are skin (skin, lips, scalp, brow and lash
+// skin), the eye, the teeth and the rest of the mouth: so a walk under the chin does not end on
+// the mouth cavity or the teeth behind it, and one in the cheek does not end on the buried root
+// of an ear (a mesh of its own, sunk into the head's skin), which left a dark line round the ear.
+// Each body gets its own mask bit (SurfaceHit::walk), from kMaskFirstWalk up; past the last bit
+// the bodies of a tissue share its first bit.
+inline constexpr unsigned kMaskFirstWalk = 8u;
 
 }  // namespace mien::render

@@ -332,7 +332,7 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
                               float continuation_scale, bool continue_path) const {
   const SurfaceHit& hit = v.hit;
   const Medium medium = medium_from_albedo(v.sp.albedo, v.sp.mfp_mm);
-  const unsigned tissue = walk_mask(hit.part);  // the walk stays in its own tissue
+  const unsigned body = hit.walk;  // the walk stays in its own body (render/embree_scene.h)
   const int walks = v.bounce == 0 ? std::max(1, settings_.sss_walks) : 1;
   const float inv_walks = 1.f / static_cast<float>(walks);
   const glm::vec2 ud0 = u.get2d(dims::kDirection);
@@ -363,7 +363,7 @@ bool Integrator::random_walks(Path& path, const Vertex& v, const BounceSampler& 
     SurfaceHit exit_hit;
     auto boundary = [&](glm::vec3 o, glm::vec3 d, float t_max) -> std::optional<float> {
       ++path.out.rays;
-      if (accel_.intersect(Ray{o, d}, 0.f, t_max, &exit_hit, false, tissue)) return exit_hit.t;
+      if (accel_.intersect(Ray{o, d}, 0.f, t_max, &exit_hit, false, body)) return exit_hit.t;
       return std::nullopt;
     };
     const WalkResult walk = random_walk(medium, offset(hit.p, hit.ng, in), in, walk_rng, settings_.sss_max_steps,

@@ -11,7 +11,7 @@
 // the specular coat there gets as many (rotated) light samples and as many dedicated coat-lobe
 // samples toward the area lights (power heuristic between the two; the path's own specular
 // continuation then skips the area lights), so skin highlights converge like the diffuse light.
-// A walk is bounded only by surfaces of its own tissue (walk_mask() in render/embree_scene.h). The cornea is a smooth
+// A walk is bounded only by the surfaces of its own body, one tissue of one mesh (render/embree_scene.h). The cornea is a smooth
 // dielectric (refraction and a wet mirror highlight) that only the camera's specular chain sees:
 // shadow rays pass through it, and so does every ray after a diffuse, glossy or subsurface
 // vertex, so next-event estimation and BSDF sampling see the same scene and MIS holds (the
