@@ -66,7 +66,12 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
   EXPECT_LT(b.subject_fraction, 0.9);
   EXPECT_EQ(b.subject.q, b.quantile);
   EXPECT_GE(b.subject.error_adaptive, b.q_error_adaptive);
-  EXPECT_GE(b.subject.fixed_spp, 1);
+  // Every pixel's count lies in min_spp .. spp, so a fixed count of equal quantile error does too
+  // (Q(s2 / n) is between Q(s2) / spp and Q(s2) / min_spp), over the frame and over the subject.
+  for (int n : {b.fixed_spp, b.subject.fixed_spp}) {
+    EXPECT_GE(n, rs.min_spp);
+    EXPECT_LE(n, rs.spp);
+  }
   EXPECT_GT(b.adaptive_cpu_seconds, 0.0);
   EXPECT_GT(b.fixed_cpu_seconds, 0.0);
   EXPECT_TRUE(b.fixed_rendered);
