@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <thread>
 
@@ -18,6 +19,7 @@
 #include "cmd/shot.h"
 #include "core/files.h"
 #include "render/bench.h"
+#include "render/film.h"
 
 namespace mien::cmd {
 
@@ -42,7 +44,8 @@ const CommandSpec kSpec{
     with_render_options({{"--frame", "N", "which frame to measure (render; default 20)"},
                          {"--final", "", "render: adaptive vs fixed sampling at equal error"},
                          {"--pilot-spp", "N", "render --final: samples of the two pilot frames (default 128)"},
-                         {"--fixed-from-pilots", "", "render --final: time the fixed count from the pilots' per-sample cost instead of rendering it"}}),
+                         {"--fixed-from-pilots", "", "render --final: time the fixed count from the pilots' per-sample cost instead of rendering it"},
+                         {"--keep", "DIR", "render --final: also write the frames it renders to DIR/{pilot1,pilot2,adaptive,fixed}.exr"}}),
     2};
 
 // 64-bit digest of a frame's skin cage and refined meshes (positions, normals, wrinkle depth),
@@ -188,13 +191,19 @@ int bench_render(const ParsedArgs& args) {
                 rs.width, rs.height, static_cast<double>(rs.noise_threshold), rs.min_spp, rs.spp, threads);
     std::fflush(stdout);
     const bool render_fixed = !args.has("--fixed-from-pilots");
+    render::FrameSink keep;
+    if (auto dir = args.get("--keep")) {
+      const std::filesystem::path d = *dir;
+      std::filesystem::create_directories(d);
+      keep = [d](const std::string& name, const render::Image& frame) { render::write_exr(d / (name + ".exr"), frame); };
+    }
     const auto b = render::bench_final(
         scene, rs, pilot,
         [](const std::string& line) {
           std::printf("  (%s)\n", line.c_str());
           std::fflush(stdout);
         },
-        render_fixed);
+        render_fixed, keep);
     std::printf("  error measure: each pixel's standard error weighted like the display (the target's own measure) at the %g quantile\n"
                 "  over the pixels, from two %d-spp pilot frames and the adaptive frame's spp layer (render/bench.h)\n",
                 b.quantile, pilot);
@@ -219,14 +228,19 @@ int bench_render(const ParsedArgs& args) {
                 "  %.2fx the adaptive time)\n",
                 100 * b.subject_fraction, b.subject.q, b.subject.error_adaptive, b.subject.fixed_spp,
                 times_adaptive(b.subject.fixed_spp));
+    std::printf("  (the subject's pixel errors over T: median %.2f, 0.95 quantile %.2f; their error over the adaptive frame's\n"
+                "  own estimate when they stopped: median %.2f, 0.95 quantile %.2f, the spread of that estimate's noise)\n",
+                b.subject_error_over_t_median, b.subject_error_over_t_q95, b.stop_estimate_ratio_median,
+                b.stop_estimate_ratio_q95);
     char fixed_rmse[32] = "not rendered";
     if (b.fixed_rendered) std::snprintf(fixed_rmse, sizeof fixed_rmse, "%.4f", std::sqrt(b.rel_mse_fixed));
     std::printf("  mean squared error in that measure (a mean cannot reward a per-pixel target, render/bench.h): adaptive\n"
                 "  RMSE %.4f measured, %.4f by the model; fixed %d spp %s; the same mean error takes %d spp fixed,\n"
-                "  about %.2f s (%.2fx the adaptive time; pilots %.4f at %d spp)\n",
+                "  about %.2f s (%.2fx the adaptive time; pilots %.4f at %d spp, %.4f by the model)\n",
                 std::sqrt(b.rel_mse_adaptive), std::sqrt(b.rel_mse_adaptive_model), b.fixed_spp,
                 fixed_rmse,
-                b.fixed_spp_mean, b.fixed_seconds_mean, b.ratio_mean, std::sqrt(b.rel_mse_pilot), pilot);
+                b.fixed_spp_mean, b.fixed_seconds_mean, b.ratio_mean, std::sqrt(b.rel_mse_pilot), pilot,
+                std::sqrt(b.rel_mse_pilot_model));
     return 0;
   }
   render::RenderSettings settings = job.render_settings(f);

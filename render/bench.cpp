@@ -89,8 +89,9 @@ RenderBench bench_render(const Scene& scene, const RenderSettings& settings) {
 
 namespace {
 
-// Sum over pixels of sum_c (x - y)(x - z) / error_norm2(level) (the target's own measure,
-// render/renderer.h), the level the pilots' mean over channels. For x independent of y and z, and y, z unbiased, its expectation is x's
+// Sum over pixels of mean_c (x - y)(x - z) / error_norm2(level) (the target's own measure,
+// render/renderer.h: the mean over R, G, B, as per_sample_error_var's s2), the level the pilots'
+// mean over channels. For x independent of y and z, and y, z unbiased, its expectation is x's
 // variance term; with y = z = the other pilot it is twice the pilot's.
 double error_sum(const Image& x, const Image& y, const Image& z, const Image& p1, const Image& p2) {
   const auto& px = x.find("beauty")->pixels;
@@ -106,7 +107,7 @@ double error_sum(const Image& x, const Image& y, const Image& z, const Image& p1
       level += 0.5 * (static_cast<double>(pa[k]) + pb[k]) / 3.0;
       d2 += (static_cast<double>(px[k]) - py[k]) * (static_cast<double>(px[k]) - pz[k]);
     }
-    sum += d2 / error_norm2(level);
+    sum += d2 / 3.0 / error_norm2(level);
   }
   return sum;
 }
@@ -150,7 +151,8 @@ FinalBench::Quantile equal_error(const std::vector<double>& s2, const std::vecto
 }  // namespace
 
 FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int pilot_spp,
-                       const std::function<void(const std::string&)>& log, bool render_fixed) {
+                       const std::function<void(const std::string&)>& log, bool render_fixed,
+                       const FrameSink& keep) {
   FinalBench b;
   const double npix = static_cast<double>(adaptive.width) * adaptive.height;
   auto say = [&](const std::string& s) { if (log) log(s); };
@@ -164,6 +166,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   const Image p1 = render(fixed, &s1);
   fixed.seed = adaptive.seed + 202;
   const Image p2 = render(fixed, &s2st);
+  if (keep) keep("pilot1", p1), keep("pilot2", p2);
   {
     const bool first = s1.build_seconds + s1.render_seconds <= s2st.build_seconds + s2st.render_seconds;
     const RenderStats& st = first ? s1 : s2st;
@@ -177,7 +180,10 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   say("pilot frames: 2 x " + std::to_string(pilot_spp) + " spp, " + std::to_string(b.pilot_seconds) + " s each");
 
   RenderStats sa;
-  const Image a = render(adaptive, &sa);
+  RenderSettings with_variance = adaptive;  // the same samples; the layer keeps each pixel's estimate at its stop
+  with_variance.variance_layer = true;
+  const Image a = render(with_variance, &sa);
+  if (keep) keep("adaptive", a);
   b.adaptive_seconds = sa.build_seconds + sa.render_seconds;
   b.adaptive_mean_spp = std::stod(a.metadata.at(meta::kMeanSamples));
   b.adaptive_cpu_seconds = std::stod(a.metadata.at(meta::kRenderCpuSeconds));
@@ -196,6 +202,11 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     predicted += e2a[i];
   }
   b.rel_mse_adaptive_model = predicted / npix;
+  {
+    double sum = 0;
+    for (double v : s2) sum += v;
+    b.rel_mse_pilot_model = sum / npix / pilot_spp;
+  }
 
   const FinalBench::Quantile at_q = equal_error(s2, e2a, b.quantile);
   b.q_error_adaptive = at_q.error_adaptive;
@@ -219,14 +230,27 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
   {
     const auto& aa = p1.find("beauty")->pixels;
     const auto& ab = p2.find("beauty")->pixels;
-    std::vector<double> e2s, s2s;
+    const auto& ap = a.find("beauty")->pixels;
+    const auto& av = a.find("variance")->pixels;
+    const double t2 = static_cast<double>(adaptive.noise_threshold) * adaptive.noise_threshold;
+    std::vector<double> e2s, s2s, over_t, vs_estimate;
     for (size_t i = 0; i < s2.size(); ++i)
       if (aa[i * 4 + 3] > 0.f && ab[i * 4 + 3] > 0.f) {
         e2s.push_back(e2a[i]);
         s2s.push_back(s2[i]);
+        over_t.push_back(std::sqrt(e2a[i] / t2));
+        // The adaptive frame's own estimate at its stop, as render/renderer.cpp's pixel_error2.
+        double level = 0, var = 0;
+        for (size_t c = 0; c < 3; ++c) level += ap[i * 4 + c] / 3.0, var += av[i * 3 + c] / 3.0;
+        const double est2 = var / std::max(1.f, spp[i]) / error_norm2(level);
+        if (est2 > 0) vs_estimate.push_back(std::sqrt(e2a[i] / est2));
       }
     b.subject_fraction = static_cast<double>(e2s.size()) / npix;
     if (!e2s.empty()) b.subject = equal_error(s2s, e2s, b.quantile);
+    b.subject_error_over_t_median = quantile(over_t, 0.5);
+    b.subject_error_over_t_q95 = quantile(over_t, 0.95);
+    b.stop_estimate_ratio_median = quantile(vs_estimate, 0.5);
+    b.stop_estimate_ratio_q95 = quantile(vs_estimate, 0.95);
   }
   for (double q : {0.9, 0.999}) b.other_quantiles.push_back(equal_error(s2, e2a, q));
   // The fixed count with the adaptive frame's mean squared error (variance ~ 1/spp).
@@ -241,6 +265,7 @@ FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int p
     fixed.variance_layer = false;
     RenderStats st;
     const Image f = render_frame(scene, fixed, {}, &st);
+    if (keep) keep("fixed", f);
     b.fixed_seconds = st.build_seconds + st.render_seconds;
     b.fixed_build_seconds = st.build_seconds;
     b.rel_mse_fixed = std::max(1e-12, error_sum(f, p1, p2, p1, p2)) / npix;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "render/image.h"
 #include "render/scene.h"
 
 namespace mien::render {
@@ -44,7 +45,7 @@ RenderBench bench_render(const Scene& scene, const RenderSettings& settings);
 // A mean error over the pixels cannot show what a per-pixel target buys: sampling every pixel to
 // the same error costs sum_i s2_i / T^2, exactly what a fixed count with the same mean error
 // costs (N s2-mean = P mean(s2) / T^2), so adaptive sampling cannot beat fixed spp by that measure
-// except where per-sample costs differ. The mean squared error in that measure, sum_c (x_c -
+// except where per-sample costs differ. The mean squared error in that measure, mean_c (x_c -
 // mu_c)^2 / error_norm2(level), is still measured (from (A - P1)(A - P2), whose expectation is A's variance term, and the
 // same for F) and printed beside the model's prediction mean(s2 / n) as a check of the model,
 // with the fixed count that matches it (N = pilot_spp * relMSE(P) / relMSE(A)) and that count's
@@ -69,6 +70,14 @@ struct FinalBench {
   double subject_fraction = 0;
   double rel_mse_pilot = 0, rel_mse_adaptive = 0, rel_mse_fixed = 0;  // measured
   double rel_mse_adaptive_model = 0;           // mean(s2 / n), the model's prediction
+  double rel_mse_pilot_model = 0;              // mean(s2) / pilot_spp, the same for a pilot
+  // Where the adaptive frame's quantile error comes from, over the subject's pixels: their errors
+  // s2_i / n_i over T (median and 0.95 quantile), and the ratio of that error to the adaptive
+  // frame's own estimate when the pixel stopped (its variance layer: sqrt(e_A^2 / e_est^2), median
+  // and 0.95 quantile). A pixel stops once its estimate is below T, so the spread of that ratio
+  // (the estimate's own noise from n samples) sets how far above T the quantile pixels sit.
+  double subject_error_over_t_median = 0, subject_error_over_t_q95 = 0;
+  double stop_estimate_ratio_median = 0, stop_estimate_ratio_q95 = 0;
   int fixed_spp_mean = 0;                      // equal mean squared error
   double fixed_seconds_mean = 0, ratio_mean = 0;  // its time scaled from F's, and the ratio
   // Context for the ratio: the mean count an oracle would need for every pixel to reach the
@@ -91,9 +100,14 @@ struct FinalBench {
     return fixed_build_seconds + (fixed_seconds - fixed_build_seconds) * spp / fixed_spp;
   }
 };
-// `adaptive.noise_threshold` must be > 0. `log` (may be empty) hears one line per step.
+// `adaptive.noise_threshold` must be > 0. `log` (may be empty) hears one line per step; `keep`
+// (may be empty) is handed each frame as it is rendered: "pilot1", "pilot2" (with variance
+// layers), "adaptive" (with its variance layer: its own estimate where each pixel stopped) and,
+// when rendered, "fixed".
+using FrameSink = std::function<void(const std::string& name, const Image& frame)>;
 FinalBench bench_final(const Scene& scene, const RenderSettings& adaptive, int pilot_spp,
-                       const std::function<void(const std::string&)>& log = {}, bool render_fixed = true);
+                       const std::function<void(const std::string&)>& log = {}, bool render_fixed = true,
+                       const FrameSink& keep = {});
 
 // Peak resident set size of this process so far, bytes.
 size_t peak_rss_bytes();

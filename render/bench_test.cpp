@@ -1,6 +1,8 @@
 #include "render/bench.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -72,6 +74,22 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
     EXPECT_GE(n, rs.min_spp);
     EXPECT_LE(n, rs.spp);
   }
+  // The measured error of a pilot, from (P1 - P2)^2, is in the model's measure (the mean over
+  // R, G, B of each channel's error): near the model's mean(s2) / pilot_spp, below it by what
+  // the Owen-scrambled Sobol samples gain over independent ones. (Summed over the channels
+  // instead, as an earlier version did, it came out about 3x the model; on this frame it is 1.01.)
+  EXPECT_GT(b.rel_mse_pilot, 0.0);
+  EXPECT_LT(b.rel_mse_pilot, 1.3 * b.rel_mse_pilot_model);
+  EXPECT_GT(b.rel_mse_pilot, 0.2 * b.rel_mse_pilot_model);
+  // The subject's errors over T and over the adaptive frame's own estimate at the stop: a pixel
+  // stops once its estimate is below T, so the median error sits near T, and both spreads are
+  // quantiles (0.95 above the median).
+  EXPECT_GT(b.subject_error_over_t_median, 0.3);
+  EXPECT_LT(b.subject_error_over_t_median, 1.5);
+  EXPECT_GE(b.subject_error_over_t_q95, b.subject_error_over_t_median);
+  EXPECT_GT(b.stop_estimate_ratio_median, 0.5);
+  EXPECT_LT(b.stop_estimate_ratio_median, 2.0);
+  EXPECT_GE(b.stop_estimate_ratio_q95, b.stop_estimate_ratio_median);
   EXPECT_GT(b.adaptive_cpu_seconds, 0.0);
   EXPECT_GT(b.fixed_cpu_seconds, 0.0);
   EXPECT_TRUE(b.fixed_rendered);
@@ -81,7 +99,13 @@ TEST(Bench, FinalFindsTheFixedCountOfEqualError) {
 
   // Without the fixed render, the fixed side is the pilots' per-sample cost times the same count
   // (the frames are deterministic, so the count is the same).
-  const FinalBench p = bench_final(s, rs, 8, {}, false);
+  std::vector<std::string> kept;
+  const FinalBench p = bench_final(s, rs, 8, {}, false, [&](const std::string& name, const Image& frame) {
+    kept.push_back(name);
+    EXPECT_EQ(frame.width, rs.width);
+    EXPECT_NE(frame.find("variance"), nullptr) << name;  // the pilots' and the adaptive frame's
+  });
+  EXPECT_EQ(kept, (std::vector<std::string>{"pilot1", "pilot2", "adaptive"}));
   EXPECT_FALSE(p.fixed_rendered);
   EXPECT_EQ(p.fixed_spp, b.fixed_spp);
   EXPECT_EQ(p.rel_mse_fixed, 0.0);
