@@ -1,6 +1,8 @@
 #include "render/hair.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -25,23 +27,66 @@ glm::vec3 carry_direction(glm::vec3 dir_rest, const glm::vec3 rest[3], const glm
 
 }  // namespace
 
+BrowOutline::BrowOutline(const surface::RefinedMesh& mesh) {
+  const auto& rest = mesh.Pref.size() == mesh.P.size() ? mesh.Pref : mesh.P;
+  for (Side& sd : side_) sd.lo.assign(kBins, 1e9f), sd.hi.assign(kBins, -1e9f);
+  for (int pass = 0; pass < 2; ++pass)
+    for (size_t tri = 0; tri < mesh.triangle_count() && tri < mesh.tri_parts.size(); ++tri) {
+      if (mesh.tri_parts[tri] != surface::Part::Brow) continue;
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3 p = rest[mesh.indices[tri * 3 + static_cast<size_t>(k)]];
+        Side& sd = side_[p.x >= 0.f ? 0 : 1];
+        const float ax = std::abs(p.x);
+        if (pass == 0) {
+          sd.x0 = std::min(sd.x0, ax), sd.x1 = std::max(sd.x1, ax);
+        } else {
+          const size_t b = static_cast<size_t>(sd.bin(ax));
+          sd.lo[b] = std::min(sd.lo[b], p.y), sd.hi[b] = std::max(sd.hi[b], p.y);
+        }
+      }
+    }
+}
+
+namespace {
+float smooth01(float t) {
+  t = std::clamp(t, 0.f, 1.f);
+  return t * t * (3.f - 2.f * t);
+}
+}  // namespace
+
+int BrowOutline::Side::bin(float ax) const {
+  return std::clamp(static_cast<int>((ax - x0) / std::max(x1 - x0, 1e-6f) * kBins), 0, kBins - 1);
+}
+
+float BrowOutline::density(glm::vec3 p) const {
+  const Side& sd = side_[p.x >= 0.f ? 0 : 1];
+  if (!(sd.x1 > sd.x0)) return 1.f;
+  const size_t b = static_cast<size_t>(sd.bin(std::abs(p.x)));
+  if (!(sd.hi[b] > sd.lo[b])) return 1.f;
+  const float u = std::clamp((std::abs(p.x) - sd.x0) / (sd.x1 - sd.x0), 0.f, 1.f);
+  const float v = std::clamp((p.y - sd.lo[b]) / (sd.hi[b] - sd.lo[b]), 0.f, 1.f);
+  return smooth01(v / 0.2f) * smooth01((1.f - v) / 0.33f) * smooth01(u / 0.1f) * (1.f - 0.5f * smooth01((u - 0.6f) / 0.4f));
+}
+
 HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const SkinParams& hp) {
   HairCurves out;
   for (size_t m = 0; m < meshes.size(); ++m) {
     const surface::RefinedMesh& mesh = meshes[m];
     const bool has_pref = mesh.Pref.size() == mesh.P.size();
     const auto& rest_p = has_pref ? mesh.Pref : mesh.P;
-    // Lashes above the middle of their eye's lash region are upper lashes (they curl up).
-    float lash_y[2] = {0.f, 0.f};
+    // Each eye's lash region's centroid (rest space): lashes above it are upper lashes (they
+    // curl up), and the lashes fan out from it.
+    glm::vec2 lash_c[2] = {glm::vec2(0.f), glm::vec2(0.f)};
     int lash_n[2] = {0, 0};
     for (size_t tri = 0; tri < mesh.triangle_count() && tri < mesh.tri_parts.size(); ++tri) {
       if (mesh.tri_parts[tri] != surface::Part::Lash) continue;
       const glm::vec3 c = (rest_p[mesh.indices[tri * 3]] + rest_p[mesh.indices[tri * 3 + 1]] +
                            rest_p[mesh.indices[tri * 3 + 2]]) / 3.f;
-      lash_y[c.x >= 0.f ? 0 : 1] += c.y;
+      lash_c[c.x >= 0.f ? 0 : 1] += glm::vec2(c.x, c.y);
       ++lash_n[c.x >= 0.f ? 0 : 1];
     }
-    for (int k = 0; k < 2; ++k) if (lash_n[k]) lash_y[k] /= static_cast<float>(lash_n[k]);
+    for (int k = 0; k < 2; ++k) if (lash_n[k]) lash_c[k] /= static_cast<float>(lash_n[k]);
+    const BrowOutline outline(mesh);
     for (size_t tri = 0; tri < mesh.triangle_count() && tri < mesh.tri_parts.size(); ++tri) {
       const surface::Part part = mesh.tri_parts[tri];
       if (part != surface::Part::Brow && part != surface::Part::Lash) continue;
@@ -70,37 +115,58 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
         const float b0 = 1.f - b1 - b2;
         const glm::vec3 root_rest = b0 * rest[0] + b1 * rest[1] + b2 * rest[2];
         const glm::vec3 root = b0 * cur[0] + b1 * cur[1] + b2 * cur[2];
-        // Growth direction: brows sweep outwards (towards the temple) along the skin and rise at
-        // the medial end; lashes leave the lid margin forwards and curl up (upper) or down.
+        // Brows thin out towards their outline instead of stopping at the tagged faces' edge.
+        if (brow && rng.next_float() >= outline.density(root_rest)) continue;
+        // A rest-space direction carried to the current pose: its part along the triangle
+        // through the triangle's deformation, its part along the normal by the normal.
+        auto carry = [&](glm::vec3 d_rest) {
+          const float dn = glm::dot(d_rest, n_rest);
+          const glm::vec3 t = d_rest - dn * n_rest;
+          const float tl = glm::length(t);
+          const glm::vec3 d = (tl > 1e-6f ? tl * carry_direction(t / tl, rest, cur) : glm::vec3(0.f)) + dn * n_cur;
+          return glm::length(d) > 1e-9f ? glm::normalize(d) : n_cur;
+        };
         const float side = root_rest.x >= 0.f ? 1.f : -1.f;
         const float jitter = rng.next_float() - 0.5f;
-        glm::vec3 along_rest;
-        float lift, curl;
+        const float jitter2 = rng.next_float() - 0.5f;
+        float length = (brow ? hp.brow_length_mm : hp.lash_length_mm) * (0.7f + 0.6f * rng.next_float());
+        glm::vec3 dir, bend;  // the start direction and the one the hair bends towards
+        float curl;
         if (brow) {
-          along_rest = glm::vec3(side, 0.35f + 0.5f * jitter, 0.f);
-          lift = 0.35f;
+          // Brows sweep outwards (towards the temple) along the skin, rise at the medial end,
+          // and bend onto the skin.
+          const glm::vec3 along_rest(side, 0.35f + 0.5f * jitter, 0.f);
+          glm::vec3 tangent_rest = along_rest - glm::dot(along_rest, n_rest) * n_rest;
+          if (glm::length(tangent_rest) < 1e-6f) tangent_rest = rest[1] - rest[0];
+          const glm::vec3 t_cur = carry_direction(glm::normalize(tangent_rest), rest, cur);
+          dir = glm::normalize(t_cur + 0.35f * n_cur);
+          bend = n_cur;
           curl = -0.25f;
         } else {
-          const float up = root_rest.y >= lash_y[side > 0.f ? 0 : 1] ? 1.f : -1.f;
-          along_rest = glm::vec3(0.2f * side * jitter, up, 0.f);
-          lift = 2.2f;  // out of the lid margin, mostly forward, before curling away
-          curl = 0.9f;
+          // Lashes leave the lid margin forwards (along the line of sight, +Z in rest space),
+          // tilted a little up (upper) or down (lower), fanned out from the eye's centre, and
+          // curl up or down towards their tips: from the front an upper lash shows as a short
+          // dark stroke above the margin, not a hair lying up the lid. Upper lashes 8-12 mm,
+          // lower ones shorter, 6-8 mm (about 0.7 of the upper; the lids' lashes in anatomy
+          // texts); in a study of 50 Japanese adults 7.3-7.5 mm and 5.0-5.6 mm.
+          const glm::vec2 c = lash_c[side > 0.f ? 0 : 1];
+          const float up = root_rest.y >= c.y ? 1.f : -1.f;
+          glm::vec2 fan(root_rest.x - c.x, root_rest.y - c.y);
+          fan = glm::length(fan) > 1e-6f ? glm::normalize(fan) : glm::vec2(side, 0.f);
+          const float tilt = (up > 0.f ? 0.25f : 0.2f) + 0.15f * jitter2;  // tan of the tilt off forward
+          dir = carry(glm::normalize(glm::vec3(0.3f * fan.x + 0.1f * jitter, up * tilt, 1.f)));
+          bend = carry(glm::vec3(0.f, up, 0.f));
+          curl = up > 0.f ? 1.0f : 0.7f;
+          if (up < 0.f) length *= 0.7f;
         }
-        // Tangent part of the growth direction, carried to the current pose.
-        glm::vec3 tangent_rest = along_rest - glm::dot(along_rest, n_rest) * n_rest;
-        if (glm::length(tangent_rest) < 1e-6f) tangent_rest = rest[1] - rest[0];
-        const glm::vec3 t_cur = carry_direction(glm::normalize(tangent_rest), rest, cur);
-        const float length = (brow ? hp.brow_length_mm : hp.lash_length_mm) * (0.7f + 0.6f * rng.next_float());
         const float radius = brow ? hp.brow_radius_mm : hp.lash_radius_mm;
         const std::uint32_t first = static_cast<std::uint32_t>(out.vertices.size());
         glm::vec3 p = root - n_cur * (0.5f * radius);  // start just under the skin
-        glm::vec3 dir = glm::normalize(t_cur + lift * n_cur);
         for (int k = 0; k <= kSegments; ++k) {
           const float taper = 1.f - 0.7f * static_cast<float>(k) / kSegments;
           out.vertices.emplace_back(p, radius * taper);
           p += dir * (length / kSegments);
-          // Brows bend onto the skin; lashes curl along their growth direction.
-          dir = glm::normalize(dir + curl * (1.f / kSegments) * (brow ? n_cur : t_cur));
+          dir = glm::normalize(dir + curl * (1.f / kSegments) * bend);
         }
         for (int k = 0; k < kSegments; ++k) {
           out.segments.push_back(first + static_cast<std::uint32_t>(k));

@@ -24,4 +24,28 @@ struct HairCurves {
 
 HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const SkinParams& params);
 
+// Where a rest-space point sits in its brow, as a density 0..1 for the brow's hairs and the
+// melanin of the skin under them. A real brow is not a patch of even density with hard edges: its
+// lower border is fairly defined, its upper border feathers out, the medial head is sparse and
+// the tail tapers (density more than hair length carries it). Each side's Brow-tagged triangles
+// (rest space, Pref) are binned along x from the medial end to the tail, with the lowest and
+// highest y in each bin; density() is 1 inside and falls smoothly to 0 at that outline over the
+// lowest fifth of the height, the top third and the medial tenth, and to half over the tail's
+// last 40 %. 1 everywhere for a mesh without brows.
+class BrowOutline {
+ public:
+  BrowOutline() = default;
+  explicit BrowOutline(const surface::RefinedMesh& mesh);
+  float density(glm::vec3 rest_p) const;
+
+ private:
+  static constexpr int kBins = 12;
+  struct Side {
+    float x0 = 1e9f, x1 = -1e9f;  // |x| of the medial end and of the tail
+    std::vector<float> lo, hi;    // per bin along |x|: lowest and highest y
+    int bin(float ax) const;
+  };
+  Side side_[2];  // 0 = +X (the head's left)
+};
+
 }  // namespace mien::render

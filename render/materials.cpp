@@ -257,6 +257,7 @@ MaterialContext::MaterialContext(const Scene& scene)
   glm::vec3 lo(1e30f), hi(-1e30f), nose(0.f, 0.f, -1e30f);
   glm::vec3 eye_sum[2]{glm::vec3(0.f), glm::vec3(0.f)}, brow_sum[2]{glm::vec3(0.f), glm::vec3(0.f)};
   int eye_n[2]{0, 0}, brow_n[2]{0, 0};
+  bool has_brow_outline = false;  // the first mesh with brows (the skin)
   for (const surface::RefinedMesh& m : scene.meshes) {
     const auto& P = m.Pref.size() == m.P.size() ? m.Pref : m.P;
     for (size_t t = 0; t < m.triangle_count() && t < m.tri_parts.size(); ++t) {
@@ -273,6 +274,7 @@ MaterialContext::MaterialContext(const Scene& scene)
         if (part == surface::Part::Brow) { brow_sum[side] += p; ++brow_n[side]; }
       }
     }
+    if (brow_n[0] + brow_n[1] > 0 && !has_brow_outline) brow_outline_ = BrowOutline(m), has_brow_outline = true;
   }
   if (lo.x > hi.x) { lo = glm::vec3(-75.f, -115.f, -100.f); hi = glm::vec3(75.f, 115.f, 100.f); nose = {0.f, 0.f, 100.f}; }
   auto fallback = [&](const std::string& name, glm::vec3 v) { lm_.emplace(name, v); };
@@ -340,7 +342,7 @@ void MaterialContext::shade_skin(const SurfaceHit& hit, ShadingPoint* sp) const 
     const float t = 1.f - 0.42f * s.lentigo_amount;
     melanin += s.lentigo_melanin * exposed * smoothstep(t, t + 0.05f, spots) * (0.6f + 0.4f * fine);
   }
-  if (hit.part == surface::Part::Brow) melanin += s.melanin_brow;
+  if (hit.part == surface::Part::Brow) melanin += s.melanin_brow * brow_outline_.density(p);
   const float lids = std::max(gauss(p, eye_[0], 11.f), gauss(p, eye_[1], 11.f));
   melanin *= 1.f - 0.35f * lids;  // lighter, thinner lid skin
   float blood = s.haemoglobin * (0.7f + 0.6f * fbm(p * (1.f / 9.f), 3, 37u));

@@ -13,6 +13,7 @@
 
 #include "render/bsdf.h"
 #include "render/embree_scene.h"
+#include "render/hair.h"
 #include "render/scene.h"
 
 namespace mien::render {
@@ -73,6 +74,7 @@ class MaterialContext {
   std::vector<glm::vec3> albedo_table_;
   // The landmarks the maps use, resolved once (index 0 = the head's left, +X).
   glm::vec3 nose_{0.f}, eye_[2], brow_[2], cheek_[2], ear_[2], wing_[2];
+  BrowOutline brow_outline_;  // the brows' melanin thins out to their outline as their hairs do
 };
 
 }  // namespace mien::render

@@ -144,9 +144,23 @@ TEST(Materials, ProceduralMapsFollowRestPositionAndRegions) {
   const glm::vec3 forehead(0.f, 75.f, 80.f);
   const ShadingPoint skin = at(forehead, surface::Part::Skin);
   const ShadingPoint lips = at(forehead, surface::Part::Lips);
-  const ShadingPoint brow = at(forehead, surface::Part::Brow);
   EXPECT_LT(lips.albedo.y / lips.albedo.x, skin.albedo.y / skin.albedo.x);  // redder lips
-  EXPECT_LT(brow.albedo.x, skin.albedo.x);                                  // darker brows
+  {
+    // Darker skin under the brows, inside their outline (render/hair.h), than the skin there:
+    // the middle of the left brow's bounds.
+    const surface::RefinedMesh& m = s.meshes[0];
+    glm::vec3 lo(1e9f), hi(-1e9f);
+    for (size_t t = 0; t < m.triangle_count(); ++t)
+      for (int k = 0; k < 3; ++k)
+        if (const glm::vec3 q = m.Pref[m.indices[t * 3 + static_cast<size_t>(k)]]; m.tri_parts[t] == surface::Part::Brow && q.x > 0.f)
+          lo = glm::min(lo, q), hi = glm::max(hi, q);
+    ASSERT_LT(lo.x, hi.x);
+    const glm::vec3 c = 0.5f * (lo + hi);
+    EXPECT_GT(BrowOutline(m).density(c), 0.5f);
+    EXPECT_LT(at(c, surface::Part::Brow).albedo.x, at(c, surface::Part::Skin).albedo.x);
+    // At the outline (the brow's medial end) the brow's skin is the skin around it.
+    EXPECT_EQ(at(forehead, surface::Part::Brow).albedo.x, skin.albedo.x);
+  }
   EXPECT_LT(lips.coat.alpha, skin.coat.alpha);                              // smoother lips
   // The map is a function of Pref: moving P alone changes nothing.
   SurfaceHit moved;
@@ -225,28 +239,85 @@ TEST(Hair, BrowsGrowOnBrowSkinAndRideWithIt) {
   int outward = 0;
   for (size_t s = 0; s + 4 < a.vertices.size(); s += 5)
     outward += std::abs(a.vertices[s + 4].x) > std::abs(a.vertices[s].x);
-  EXPECT_GT(outward, static_cast<int>(0.8 * a.strand_count));
+  EXPECT_GT(outward, static_cast<int>(0.75 * a.strand_count));
   EXPECT_EQ(grow_hair(rest, p).vertices, a.vertices);
 }
 
+// Lashes leave the lid margin forwards (along the line of sight), tilted a little up or down,
+// and curl away towards their tips; the lower ones are shorter. (They used to start along the
+// lid's normal and curl up its surface, so from the front they stood up the lid like a comb.)
 TEST(Hair, LashesLeaveTheLidForwardsAndCurlAway) {
   SkinParams p = default_skin();
   p.brow_density_per_mm2 = 0.f;
   const HairCurves h = grow_hair(testing::head_blob(0.f, 0.f, 160, 240), p);
   ASSERT_GT(h.strand_count, 20u);
-  int upper = 0, lower = 0, up_ok = 0, down_ok = 0, forward = 0;
+  int upper = 0, lower = 0, up_ok = 0, down_ok = 0, forward = 0, first_forward = 0, curl = 0;
+  double upper_len = 0, lower_len = 0;
   for (size_t s = 0; s < h.strand_count; ++s) {
-    const glm::vec4 root = h.vertices[s * 5], tip = h.vertices[s * 5 + 4];
+    const glm::vec3 root(h.vertices[s * 5]), tip(h.vertices[s * 5 + 4]);
+    const glm::vec3 first = glm::vec3(h.vertices[s * 5 + 1]) - root;
+    const glm::vec3 last = tip - glm::vec3(h.vertices[s * 5 + 3]);
     EXPECT_EQ(h.segment_part[s * 4], surface::Part::Lash);
     forward += tip.z > root.z;
-    if (root.y > 28.f) { ++upper; up_ok += tip.y > root.y; }
-    else { ++lower; down_ok += tip.y < root.y; }
+    first_forward += first.z > 2.f * std::abs(first.y);  // within about 27 degrees of forward
+    double len = 0;
+    for (int k = 0; k < 4; ++k) len += glm::length(glm::vec3(h.vertices[s * 5 + k + 1] - h.vertices[s * 5 + k]));
+    const bool up = root.y > 28.f;
+    // The last segment turns further up (or down) than the first: the lash curls.
+    curl += up ? glm::normalize(last).y > glm::normalize(first).y : glm::normalize(last).y < glm::normalize(first).y;
+    if (up) { ++upper; up_ok += tip.y > root.y; upper_len += len; }
+    else { ++lower; down_ok += tip.y < root.y; lower_len += len; }
   }
-  EXPECT_GT(upper, 0);
-  EXPECT_GT(lower, 0);
+  ASSERT_GT(upper, 0);
+  ASSERT_GT(lower, 0);
   EXPECT_GT(up_ok, 0.9 * upper);
   EXPECT_GT(down_ok, 0.9 * lower);
   EXPECT_GT(forward, static_cast<int>(0.9 * h.strand_count));
+  EXPECT_GT(first_forward, static_cast<int>(0.8 * h.strand_count));
+  EXPECT_GT(curl, static_cast<int>(0.95 * h.strand_count));
+  EXPECT_LT(lower_len / lower, 0.8 * upper_len / upper);
+}
+
+// A brow's density is 1 inside and falls to 0 at its outline (bottom, top, medial end) and to
+// half at the tail, on a 40 x 10 mm patch of Brow triangles on the head's left (+X).
+TEST(Hair, BrowsThinOutTowardsTheirOutline) {
+  surface::RefinedMesh m;
+  const int nx = 40, ny = 10;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) m.P.emplace_back(10.f + static_cast<float>(i), static_cast<float>(j), 80.f);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const auto v = static_cast<std::uint32_t>(j * (nx + 1) + i), w = v + nx + 1;
+      for (std::uint32_t k : {v, v + 1, w + 1, v, w + 1, w}) m.indices.push_back(k);
+      m.tri_parts.push_back(surface::Part::Brow);
+      m.tri_parts.push_back(surface::Part::Brow);
+    }
+  const BrowOutline o(m);
+  EXPECT_NEAR(o.density({25.f, 5.f, 80.f}), 1.f, 1e-5f);   // inside
+  EXPECT_NEAR(o.density({25.f, 0.f, 80.f}), 0.f, 1e-5f);   // the lower border
+  EXPECT_NEAR(o.density({25.f, 10.f, 80.f}), 0.f, 1e-5f);  // the upper border
+  EXPECT_NEAR(o.density({10.f, 5.f, 80.f}), 0.f, 1e-5f);   // the medial end
+  EXPECT_NEAR(o.density({50.f, 5.f, 80.f}), 0.5f, 1e-5f);  // the tail
+  const float low = o.density({25.f, 1.f, 80.f}), high = o.density({25.f, 9.f, 80.f});
+  EXPECT_GT(low, 0.1f);
+  EXPECT_LT(low, 0.9f);
+  EXPECT_LT(high, low);  // the upper border feathers out over more of the height
+  EXPECT_EQ(o.density({-25.f, 0.f, 80.f}), 1.f);  // no brow on that side: no outline
+  EXPECT_EQ(BrowOutline().density({25.f, 0.f, 80.f}), 1.f);
+
+  // The hairs follow it: fewer roots in the patch's lowest millimetre than in a middle one.
+  SkinParams p = default_skin();
+  p.lash_density_per_mm2 = 0.f;
+  p.brow_density_per_mm2 = 20.f;
+  const HairCurves h = grow_hair({m}, p);
+  int bottom = 0, middle = 0;
+  for (size_t s = 0; s < h.strand_count; ++s) {
+    const float y = h.vertices[s * 5].y;
+    bottom += y < 1.f;
+    middle += y > 4.5f && y < 5.5f;
+  }
+  EXPECT_GT(middle, 200);
+  EXPECT_LT(bottom, 0.5 * middle);
 }
 
 }  // namespace
