@@ -138,8 +138,7 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
           const glm::vec3 along_rest(side, 0.35f + 0.5f * jitter, 0.f);
           glm::vec3 tangent_rest = along_rest - glm::dot(along_rest, n_rest) * n_rest;
           if (glm::length(tangent_rest) < 1e-6f) tangent_rest = rest[1] - rest[0];
-          const glm::vec3 t_cur = carry_direction(glm::normalize(tangent_rest), rest, cur);
-          dir = glm::normalize(t_cur + 0.35f * n_cur);
+          dir = carry(glm::normalize(tangent_rest) + 0.35f * n_rest);
           bend = n_cur;
           curl = -0.25f;
         } else {
