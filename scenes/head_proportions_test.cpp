@@ -247,6 +247,25 @@ TEST(HeadProportions, CaruncleFillsTheInnerCornerAndLashesLineTheLids) {
   EXPECT_GT(upper, lower);
 }
 
+// The young lower lid passes into the cheek without a trough: under the pupil, the lid-cheek
+// junction lies at most 2.6 mm behind the cheek 30 mm under the eye's centre (2.0 on the default
+// head). Without the soft tissue over the lower orbital rim (sculpt.tsv infraorbital_fill) it lay
+// 3.2 mm behind it, 20 mm under the eye's centre, a
+// trough whose downward-facing skin the key light missed: dark circles at rest. (A tear trough
+// is a sign of age: scenes/head/ageing.tsv.)
+TEST(HeadProportions, LowerLidPassesIntoTheCheekWithoutATrough) {
+  const EyeView& e = eye();
+  Depth d(e.c.x, e.c.y - 18.f, 2.f, 14.f);
+  d.raster(skin(), e.c.z - 20.f);
+  const float cheek = d.get(e.c.x, e.c.y - 30.f);
+  float deepest = std::numeric_limits<float>::infinity(), at_y = 0.f;
+  for (float y = e.y_lower - 4.f; y > e.c.y - 28.f; y -= 0.2f)
+    if (const float z = d.get(e.c.x, y); z < deepest) deepest = z, at_y = y;
+  std::printf("lid-cheek junction: %.2f mm behind the cheek, %.1f mm under the eye's centre\n", cheek - deepest, e.c.y - at_y);
+  ASSERT_TRUE(std::isfinite(cheek) && std::isfinite(deepest));
+  EXPECT_LT(cheek - deepest, 2.6f);
+}
+
 TEST(HeadProportions, BrowsSitAboveTheLimbusAsMeasured) {
   // Lower edge of the eyebrow over the pupil, above the lower limbus (ILB).
   const EyeView& e = eye();

@@ -49,6 +49,7 @@ const std::map<std::string, Key>& scalar_keys() {
       {"brow_height", {&HeadSculpt::brow_height, 4.f, 20.f}},
       {"brow_thickness", {&HeadSculpt::brow_thickness, 1.f, 8.f}},
       {"cheek_fullness", {&HeadSculpt::cheek_fullness, 0.f, 30.f}},
+      {"infraorbital_fill", {&HeadSculpt::infraorbital_fill, 0.f, 15.f}},
       {"brow_tail_rise", {&HeadSculpt::brow_tail_rise, -3.f, 6.f}},
       {"vestibule_depth", {&HeadSculpt::vestibule_depth, 2.f, 15.f}},
       {"nostril_axis", {&HeadSculpt::nostril_axis, 10.f, 80.f}},

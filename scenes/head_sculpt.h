@@ -43,6 +43,8 @@ struct HeadSculpt {
   float brow_arch = 2.f;             // rise of the eyebrow band at its peak over its ends
   float brow_thickness = 4.6f;       // half-height of the eyebrow band at its head
   float cheek_fullness = 16.f;       // radius of the malar-buccal soft-tissue mass under the cheekbone
+  float infraorbital_fill = 0.f;     // forward radius, from the eyeball centre's depth, of the soft tissue
+                                     // over the lower orbital rim (0: none, the orbit's carve shows as a trough)
   float brow_tail_rise = 0.5f;       // the tail's lower border over the head's
   float glabella_height = 7.f;       // the glabella's form above the nasion
   float cranium_breadth_offset = 0.f;  // cranium half-breadth over the anthropometric one

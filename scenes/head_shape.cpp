@@ -368,6 +368,11 @@ float HeadShape::field(const glm::vec3& P) const {
   const glm::vec3 ec = L.eye_center;
   f = smax(f, -ellipsoid(p, {ec.x, ec.y + 1.f, ec.z + 14.f}, {19.f, 14.f, 10.f}), 6.f);
   f = smin(f, sphere(p, ec, L.lid_radius), 7.f);
+  // The lid-cheek junction: the soft tissue over the lower orbital rim fills the carve below the
+  // lower lid, so the skin there faces forward rather than down into a trough (head_sculpt.h
+  // infraorbital_fill).
+  if (S.infraorbital_fill > 0.f)
+    f = smin(f, ellipsoid(p, {ec.x, ec.y - 19.f, ec.z}, {13.f, 10.f, S.infraorbital_fill}), 8.f);
   // Upper-lid crease: a soft sulcus lid_crease above the upper margin, fading toward the corners.
   {
     const float ex = 0.5f * (L.eye_inner_x + L.eye_outer_x), ea = 0.5f * (L.eye_outer_x - L.eye_inner_x);
