@@ -86,7 +86,10 @@ RegressionOutcome check_against_reference(const Image& rendered, const fs::path&
       << "), RMSE " << out.diff.rmse << ", max |diff| " << out.diff.max_abs << ", " << out.fail_percent
       << "% of pixels over " << tol.pixel_threshold << " (max " << tol.max_fail_percent << "%)";
 
-  if (!out.passed && updating_references()) {
+  // Updating rewrites every reference the render differs from at all, not only the failing ones:
+  // after a deliberate change of look, a reference left standing because it still passed sits
+  // near the tolerance, where another build's rounding (the sanitizer build's) tips it over.
+  if (updating_references() && (!out.passed || out.diff.max_abs > 0.0 || out.fail_percent > 0.0)) {
     write_exr(reference, rendered);
     out.passed = true;
     out.reference_written = true;

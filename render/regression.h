@@ -3,7 +3,8 @@
 // rendered Image, the reference file's path, a tolerance and a folder for failure artefacts.
 // Out: pass/fail with the figures (mean FLIP, RMSE, percentage of failing pixels) and a one-line
 // message; on failure the test image and the difference image are written next to each other in
-// `failure_dir` (default: <temp>/mien-regression, never beside the reference) so a person can look. Setting $MIEN_UPDATE_REFERENCES=1 (re)writes the reference instead.
+// `failure_dir` (default: <temp>/mien-regression, never beside the reference) so a person can look. Setting $MIEN_UPDATE_REFERENCES=1 (re)writes the reference instead,
+// whenever the render differs from it at all (within the tolerance too; an identical one is left).
 #include <filesystem>
 #include <string>
 

@@ -142,8 +142,22 @@ TEST(Regression, UpdatingRewritesAStaleReference) {
   const RegressionOutcome o = check_against_reference(frame(0.7f), ref);
   EXPECT_TRUE(o.passed);
   EXPECT_TRUE(o.reference_written);
+  {
+    ScopedUpdateEnv off(nullptr);
+    EXPECT_TRUE(check_against_reference(frame(0.7f), ref).passed);
+  }
+  // A render that differs within the tolerance is rewritten too (a reference left near the
+  // tolerance fails on another build), one that matches exactly is not.
+  const RegressionOutcome same = check_against_reference(frame(0.7f), ref);
+  EXPECT_TRUE(same.passed);
+  EXPECT_FALSE(same.reference_written) << same.message;
+  const Image near = perturbed(frame(0.7f), 0.002f);
+  const RegressionOutcome small = check_against_reference(near, ref);
+  EXPECT_TRUE(small.reference_written) << small.message;
   ScopedUpdateEnv off(nullptr);
-  EXPECT_TRUE(check_against_reference(frame(0.7f), ref).passed);
+  const RegressionOutcome after = check_against_reference(near, ref);
+  EXPECT_TRUE(after.passed);
+  EXPECT_EQ(after.diff.rmse, 0.0);
 }
 
 TEST(Regression, QuantisationMatchesHalfStorage) {
