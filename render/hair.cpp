@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/math.h"
 #include "render/sampler.h"
 
 namespace mien::render {
@@ -47,13 +48,6 @@ BrowOutline::BrowOutline(const surface::RefinedMesh& mesh) {
     }
 }
 
-namespace {
-float smooth01(float t) {
-  t = std::clamp(t, 0.f, 1.f);
-  return t * t * (3.f - 2.f * t);
-}
-}  // namespace
-
 int BrowOutline::Side::bin(float ax) const {
   return std::clamp(static_cast<int>((ax - x0) / std::max(x1 - x0, 1e-6f) * kBins), 0, kBins - 1);
 }
@@ -65,7 +59,8 @@ float BrowOutline::density(glm::vec3 p) const {
   if (!(sd.hi[b] > sd.lo[b])) return 1.f;
   const float u = std::clamp((std::abs(p.x) - sd.x0) / (sd.x1 - sd.x0), 0.f, 1.f);
   const float v = std::clamp((p.y - sd.lo[b]) / (sd.hi[b] - sd.lo[b]), 0.f, 1.f);
-  return smooth01(v / 0.2f) * smooth01((1.f - v) / 0.33f) * smooth01(u / 0.1f) * (1.f - 0.5f * smooth01((u - 0.6f) / 0.4f));
+  return smoothstep(0.f, 0.2f, v) * smoothstep(0.f, 0.33f, 1.f - v) * smoothstep(0.f, 0.1f, u) *
+         (1.f - 0.5f * smoothstep(0.6f, 1.f, u));
 }
 
 HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const SkinParams& hp) {
