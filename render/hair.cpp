@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -63,25 +67,105 @@ float BrowOutline::density(glm::vec3 p) const {
          (1.f - 0.5f * smoothstep(0.6f, 1.f, u));
 }
 
+LashBand::LashBand(const std::vector<surface::RefinedMesh>& meshes, size_t m) {
+  const surface::RefinedMesh& mesh = meshes[m];
+  const auto& rest = mesh.Pref.size() == mesh.P.size() ? mesh.Pref : mesh.P;
+  const size_t tris = std::min(mesh.triangle_count(), mesh.tri_parts.size());
+  auto lash = [&](size_t tri) { return mesh.tri_parts[tri] == surface::Part::Lash; };
+  auto corner = [&](size_t tri, int k) { return mesh.indices[tri * 3 + static_cast<size_t>(k)]; };
+  // The centre: each eye's iris and pupil, else the side's Lash triangles.
+  glm::vec2 sum[2][2] = {};
+  int count[2][2] = {};  // [eye / band][side]
+  for (size_t e = 0; e < meshes.size(); ++e) {
+    const surface::RefinedMesh& em = meshes[e];
+    const auto& er = em.Pref.size() == em.P.size() ? em.Pref : em.P;
+    for (size_t tri = 0; tri < em.triangle_count() && tri < em.tri_parts.size(); ++tri) {
+      const surface::Part part = em.tri_parts[tri];
+      const int kind = part == surface::Part::Iris || part == surface::Part::Pupil ? 0
+                       : (e == m && part == surface::Part::Lash) ? 1 : -1;
+      if (kind < 0) continue;
+      const glm::vec3 c = (er[em.indices[tri * 3]] + er[em.indices[tri * 3 + 1]] + er[em.indices[tri * 3 + 2]]) / 3.f;
+      sum[kind][c.x >= 0.f ? 0 : 1] += glm::vec2(c.x, c.y);
+      ++count[kind][c.x >= 0.f ? 0 : 1];
+    }
+  }
+  for (int k = 0; k < 2; ++k)
+    for (int kind : {1, 0})
+      if (count[kind][k]) side_[k].c = sum[kind][k] / static_cast<float>(count[kind][k]);
+  // The Lash region's boundary edges (those of one Lash triangle), each with its triangle; an
+  // edge is on the margin when the way out of the region across it (from the triangle's centroid
+  // to the edge, square to the edge) heads towards the eye's centre, within 60 degrees in x, y.
+  auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b); };
+  std::unordered_map<std::uint64_t, std::int64_t> edges;  // the Lash triangle, -1 once a second one shares it
+  for (size_t tri = 0; tri < tris; ++tri) {
+    if (!lash(tri)) continue;
+    for (int k = 0; k < 3; ++k) {
+      auto [it, fresh] = edges.try_emplace(key(corner(tri, k), corner(tri, (k + 1) % 3)), static_cast<std::int64_t>(tri));
+      if (!fresh) it->second = -1;
+    }
+  }
+  for (const auto& [e, tri] : edges) {
+    if (tri < 0) continue;
+    const std::uint32_t v0 = static_cast<std::uint32_t>(e >> 32), v1 = static_cast<std::uint32_t>(e & 0xffffffffu);
+    const glm::vec3 mid = 0.5f * (rest[v0] + rest[v1]);
+    const int k = mid.x >= 0.f ? 0 : 1;
+    const size_t t = static_cast<size_t>(tri);
+    const glm::vec3 tc = (rest[corner(t, 0)] + rest[corner(t, 1)] + rest[corner(t, 2)]) / 3.f;
+    const glm::vec3 along = glm::normalize(rest[v1] - rest[v0]);
+    glm::vec3 out = mid - tc;
+    out -= glm::dot(out, along) * along;
+    const glm::vec2 o(out.x, out.y), in = side_[k].c - glm::vec2(mid.x, mid.y);
+    if (!(glm::dot(o, in) > 0.5f * glm::length(o) * glm::length(in))) continue;
+    side_[k].margin.push_back(rest[v0]);
+    side_[k].margin.push_back(rest[v1]);
+  }
+  for (Side& sd : side_) {  // (sorted, so the margin does not depend on the hash map's order)
+    std::sort(sd.margin.begin(), sd.margin.end(), [](glm::vec3 a, glm::vec3 b) {
+      return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
+    });
+    sd.margin.erase(std::unique(sd.margin.begin(), sd.margin.end()), sd.margin.end());
+  }
+  // The boost: each side's Lash area over its area weighted by the share kept.
+  double area[2] = {0, 0}, kept[2] = {0, 0};
+  for (size_t tri = 0; tri < tris; ++tri) {
+    if (!lash(tri)) continue;
+    const glm::vec3 a = rest[corner(tri, 0)], b = rest[corner(tri, 1)], c = rest[corner(tri, 2)];
+    const double ar = 0.5 * glm::length(glm::cross(b - a, c - a));
+    const int k = (a + b + c).x >= 0.f ? 0 : 1;
+    area[k] += ar;
+    // The share kept over the triangle, at the centroids of its n x n even split (n from the
+    // triangle's size against the rows' width).
+    const int n = std::clamp(static_cast<int>(std::ceil(std::sqrt(ar) / (0.25 * kRowsMm))), 1, 16);
+    double share = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j)
+        for (float o : {1.f / 3.f, 2.f / 3.f}) {
+          if (o > 0.5f && i + j == n - 1) continue;  // the inverted sub-triangles number one row fewer
+          const float u = (static_cast<float>(i) + o) / static_cast<float>(n), v = (static_cast<float>(j) + o) / static_cast<float>(n);
+          share += root_density(margin_distance(a + u * (b - a) + v * (c - a)));
+        }
+    kept[k] += ar * share / (static_cast<double>(n) * n);
+  }
+  for (int k = 0; k < 2; ++k) side_[k].boost = kept[k] > 0 ? static_cast<float>(area[k] / kept[k]) : 1.f;
+}
+
+float LashBand::margin_distance(glm::vec3 p) const {
+  const Side& sd = side_[p.x >= 0.f ? 0 : 1];
+  float d2 = std::numeric_limits<float>::infinity();
+  for (const glm::vec3& q : sd.margin) d2 = std::min(d2, glm::dot(p - q, p - q));
+  return std::sqrt(d2);
+}
+
+float LashBand::root_density(float distance_mm) { return 1.f - smoothstep(0.6f * kRowsMm, kRowsMm, distance_mm); }
+
 HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const SkinParams& hp) {
   HairCurves out;
   for (size_t m = 0; m < meshes.size(); ++m) {
     const surface::RefinedMesh& mesh = meshes[m];
     const bool has_pref = mesh.Pref.size() == mesh.P.size();
     const auto& rest_p = has_pref ? mesh.Pref : mesh.P;
-    // Each eye's lash region's centroid (rest space): lashes above it are upper lashes (they
-    // curl up), and the lashes fan out from it.
-    glm::vec2 lash_c[2] = {glm::vec2(0.f), glm::vec2(0.f)};
-    int lash_n[2] = {0, 0};
-    for (size_t tri = 0; tri < mesh.triangle_count() && tri < mesh.tri_parts.size(); ++tri) {
-      if (mesh.tri_parts[tri] != surface::Part::Lash) continue;
-      const glm::vec3 c = (rest_p[mesh.indices[tri * 3]] + rest_p[mesh.indices[tri * 3 + 1]] +
-                           rest_p[mesh.indices[tri * 3 + 2]]) / 3.f;
-      lash_c[c.x >= 0.f ? 0 : 1] += glm::vec2(c.x, c.y);
-      ++lash_n[c.x >= 0.f ? 0 : 1];
-    }
-    for (int k = 0; k < 2; ++k) if (lash_n[k]) lash_c[k] /= static_cast<float>(lash_n[k]);
     const BrowOutline outline(mesh);
+    const LashBand band(meshes, m);
     for (size_t tri = 0; tri < mesh.triangle_count() && tri < mesh.tri_parts.size(); ++tri) {
       const surface::Part part = mesh.tri_parts[tri];
       if (part != surface::Part::Brow && part != surface::Part::Lash) continue;
@@ -93,7 +177,7 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
         rest[k] = has_pref ? mesh.Pref[vi] : mesh.P[vi];
       }
       const float area = 0.5f * glm::length(glm::cross(rest[1] - rest[0], rest[2] - rest[0]));
-      const float density = brow ? hp.brow_density_per_mm2 : hp.lash_density_per_mm2;
+      const float density = brow ? hp.brow_density_per_mm2 : hp.lash_density_per_mm2 * band.boost(rest[0].x + rest[1].x + rest[2].x);
       Rng rng(hash_words(0xb40f, m, tri));
       const float expected = area * density;
       int count = static_cast<int>(expected);
@@ -112,6 +196,8 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
         const glm::vec3 root = b0 * cur[0] + b1 * cur[1] + b2 * cur[2];
         // Brows thin out towards their outline instead of stopping at the tagged faces' edge.
         if (brow && rng.next_float() >= outline.density(root_rest)) continue;
+        // Lashes grow in rows at the lid margin, not over the whole band.
+        if (!brow && rng.next_float() >= LashBand::root_density(band.margin_distance(root_rest))) continue;
         // A rest-space direction carried to the current pose: its part along the triangle
         // through the triangle's deformation, its part along the normal by the normal.
         auto carry = [&](glm::vec3 d_rest) {
@@ -143,7 +229,7 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
           // dark stroke above the margin, not a hair lying up the lid. Upper lashes 8-12 mm,
           // lower ones shorter, 6-8 mm (about 0.7 of the upper; the lids' lashes in anatomy
           // texts); in a study of 50 Japanese adults 7.3-7.5 mm and 5.0-5.6 mm.
-          const glm::vec2 c = lash_c[side > 0.f ? 0 : 1];
+          const glm::vec2 c = band.centre(root_rest.x);
           const float up = root_rest.y >= c.y ? 1.f : -1.f;
           glm::vec2 fan(root_rest.x - c.x, root_rest.y - c.y);
           fan = glm::length(fan) > 1e-6f ? glm::normalize(fan) : glm::vec2(side, 0.f);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
@@ -44,6 +45,38 @@ class BrowOutline {
     float x0 = 1e9f, x1 = -1e9f;  // |x| of the medial end and of the tail
     std::vector<float> lo, hi;    // per bin along |x|: lowest and highest y
     int bin(float ax) const;
+  };
+  Side side_[2];  // 0 = +X (the head's left)
+};
+
+// How far a rest-space point lies from its lid's margin. Lashes grow from the lid margin, in two
+// or three rows within about half a millimetre of it, not over the whole strip tagged Lash (which
+// runs from the margin a millimetre or more up the upper lid and down the lower, and further at
+// its ends, so lashes grown over all of it started off the margin). The margin is the edge of the
+// Lash region towards the eye opening: a boundary edge of the region's triangles (rest space)
+// across which the way out of the region (from its triangle's centroid to the edge, square to the
+// edge) heads towards the eye's centre, within 60 degrees in x, y; the region's other boundary
+// edges lead up (or down) the lid or along the margin at its ends. margin_distance() is the distance to
+// the nearest vertex of those edges (rest space, Pref), root_density() the share of lashes kept
+// there (1 within 0.6 kRowsMm, 0 from kRowsMm), and boost() the factor on the lash density that
+// keeps each side's lash count (its Lash area times the density) when only that share grows.
+// centre() is the eye's centre in x, y (its iris and pupil, from any of the meshes; without an
+// eye, the centroid of that side's Lash triangles), from which the lashes fan out.
+class LashBand {
+ public:
+  static constexpr float kRowsMm = 0.6f;
+  LashBand() = default;
+  LashBand(const std::vector<surface::RefinedMesh>& meshes, size_t m);  // the margin of meshes[m]
+  glm::vec2 centre(float x) const { return side_[x >= 0.f ? 0 : 1].c; }
+  float margin_distance(glm::vec3 rest_p) const;
+  static float root_density(float distance_mm);
+  float boost(float x) const { return side_[x >= 0.f ? 0 : 1].boost; }
+
+ private:
+  struct Side {
+    glm::vec2 c{0.f};
+    std::vector<glm::vec3> margin;
+    float boost = 1.f;
   };
   Side side_[2];  // 0 = +X (the head's left)
 };

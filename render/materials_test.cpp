@@ -1,5 +1,6 @@
 #include "render/materials.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -8,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/math.h"
 #include "render/hair.h"
 #include "render/test_shapes.h"
 
@@ -235,11 +237,16 @@ TEST(Hair, BrowsGrowOnBrowSkinAndRideWithIt) {
   rise /= static_cast<double>(a.vertices.size());
   EXPECT_GT(rise, 2.0);   // the hairs rose with the brows
   EXPECT_LT(rise, 6.5);
-  // Brows sweep outwards: the tip is further from the midline than the root.
-  int outward = 0;
-  for (size_t s = 0; s + 4 < a.vertices.size(); s += 5)
-    outward += std::abs(a.vertices[s + 4].x) > std::abs(a.vertices[s].x);
-  EXPECT_GT(outward, static_cast<int>(0.75 * a.strand_count));
+  // Brows sweep outwards: the tip is further from the midline than the root. (Lashes, which fan
+  // out from the eye's centre, are not counted.)
+  int brows = 0, outward = 0;
+  for (size_t s = 0; s < a.strand_count; ++s) {
+    if (a.segment_part[s * 4] != surface::Part::Brow) continue;
+    ++brows;
+    outward += std::abs(a.vertices[s * 5 + 4].x) > std::abs(a.vertices[s * 5].x);
+  }
+  ASSERT_GT(brows, 100);
+  EXPECT_GT(outward, static_cast<int>(0.8 * brows));
   EXPECT_EQ(grow_hair(rest, p).vertices, a.vertices);
 }
 
@@ -276,6 +283,69 @@ TEST(Hair, LashesLeaveTheLidForwardsAndCurlAway) {
   EXPECT_GT(first_forward, static_cast<int>(0.8 * h.strand_count));
   EXPECT_GT(curl, static_cast<int>(0.95 * h.strand_count));
   EXPECT_LT(lower_len / lower, 0.8 * upper_len / upper);
+}
+
+// An annulus of Lash triangles (radii 5-9 mm about (30, 20) on the head's left) around a hole,
+// in a ring of coplanar skin out to 11 mm: the margin is the hole's edge (the outer edge goes on
+// into smooth skin), lashes are kept within kRowsMm of it, and the boost restores the count of
+// the whole annulus.
+TEST(Hair, LashBandFindsTheMarginWhereTheLidEnds) {
+  surface::RefinedMesh m;
+  const int na = 144, nr = 24;
+  auto radius = [](int j) { return j <= 16 ? 5.f + 4.f * static_cast<float>(j) / 16.f : 9.f + 0.25f * static_cast<float>(j - 16); };
+  for (int j = 0; j <= nr; ++j)
+    for (int i = 0; i < na; ++i) {
+      const float a = 2.f * kPi * static_cast<float>(i) / na;
+      m.P.emplace_back(30.f + radius(j) * std::cos(a), 20.f + radius(j) * std::sin(a), 80.f);
+    }
+  for (int j = 0; j < nr; ++j)
+    for (int i = 0; i < na; ++i) {
+      const auto v = static_cast<std::uint32_t>(j * na + i), v1 = static_cast<std::uint32_t>(j * na + (i + 1) % na);
+      for (std::uint32_t k : {v, v1, v1 + na, v, v1 + na, v + na}) m.indices.push_back(k);
+      const surface::Part part = j < 16 ? surface::Part::Lash : surface::Part::Skin;
+      m.tri_parts.push_back(part);
+      m.tri_parts.push_back(part);
+    }
+  const LashBand band({m}, 0);
+  EXPECT_NEAR(band.centre(30.f).x, 30.f, 0.05f);
+  EXPECT_NEAR(band.centre(30.f).y, 20.f, 0.05f);
+  for (float a : {0.3f, 1.9f, 4.0f}) {
+    auto at = [&](float r) { return glm::vec3(30.f + r * std::cos(a), 20.f + r * std::sin(a), 80.f); };
+    EXPECT_LT(band.margin_distance(at(5.f)), 0.12f) << a;  // (to the nearest margin vertex)
+    EXPECT_NEAR(band.margin_distance(at(5.5f)), 0.5f, 0.02f) << a;
+    EXPECT_NEAR(band.margin_distance(at(8.9f)), 3.9f, 0.02f) << a;  // not the outer edge
+  }
+  EXPECT_FLOAT_EQ(LashBand::root_density(0.f), 1.f);
+  EXPECT_FLOAT_EQ(LashBand::root_density(LashBand::kRowsMm), 0.f);
+  // About half a millimetre of the annulus' 4 mm (its inner, shorter part) is kept.
+  EXPECT_GT(band.boost(30.f), 8.f);
+  EXPECT_LT(band.boost(30.f), 14.f);
+}
+
+// Lashes grow in rows at the lid margin (within LashBand::kRowsMm of it), as many as the
+// density gives over the whole band tagged Lash. (They used to grow over all of the band, so
+// from the front the lower ones started a millimetre or more under the margin.)
+TEST(Hair, LashesGrowInRowsAtTheLidMargin) {
+  SkinParams p = default_skin();
+  p.brow_density_per_mm2 = 0.f;
+  const auto meshes = testing::head_blob(0.f, 0.f, 160, 240);
+  const HairCurves h = grow_hair(meshes, p);
+  const LashBand band(meshes, 0);
+  double area = 0;
+  const surface::RefinedMesh& skin = meshes[0];
+  for (size_t t = 0; t < skin.triangle_count(); ++t) {
+    if (skin.tri_parts[t] != surface::Part::Lash) continue;
+    const glm::vec3 a = skin.Pref[skin.indices[t * 3]], b = skin.Pref[skin.indices[t * 3 + 1]],
+                    c = skin.Pref[skin.indices[t * 3 + 2]];
+    area += 0.5 * glm::length(glm::cross(b - a, c - a));
+  }
+  const double expected = p.lash_density_per_mm2 * area;
+  ASSERT_GT(expected, 40.0);
+  EXPECT_NEAR(static_cast<double>(h.strand_count), expected, 0.15 * expected);
+  for (size_t s = 0; s < h.strand_count; ++s) {
+    const glm::vec3 r(h.vertices[s * 5]);
+    EXPECT_LE(band.margin_distance(r), LashBand::kRowsMm + 0.05f) << "lash root at " << r.x << " " << r.y << " " << r.z;
+  }
 }
 
 // A brow's density is 1 inside and falls to 0 at its outline (bottom, top, medial end) and to
