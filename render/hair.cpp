@@ -30,6 +30,30 @@ glm::vec3 carry_direction(glm::vec3 dir_rest, const glm::vec3 rest[3], const glm
   return glm::length(d) > 1e-9f ? glm::normalize(d) : dir_rest;
 }
 
+// The boundary edges of the region of `part`'s triangles (an edge of one such triangle only),
+// each as its two vertices and that triangle, in a fixed order (sorted by vertex).
+struct BoundaryEdge {
+  std::uint32_t v0, v1;
+  size_t tri;
+};
+std::vector<BoundaryEdge> region_boundary(const surface::RefinedMesh& mesh, surface::Part part) {
+  auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b); };
+  std::unordered_map<std::uint64_t, std::int64_t> edges;  // the triangle, -1 once a second one shares it
+  for (size_t tri = 0; tri < std::min(mesh.triangle_count(), mesh.tri_parts.size()); ++tri) {
+    if (mesh.tri_parts[tri] != part) continue;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.indices[tri * 3 + static_cast<size_t>(k)], b = mesh.indices[tri * 3 + static_cast<size_t>((k + 1) % 3)];
+      auto [it, fresh] = edges.try_emplace(key(a, b), static_cast<std::int64_t>(tri));
+      if (!fresh) it->second = -1;
+    }
+  }
+  std::vector<BoundaryEdge> out;
+  for (const auto& [e, tri] : edges)
+    if (tri >= 0) out.push_back({static_cast<std::uint32_t>(e >> 32), static_cast<std::uint32_t>(e & 0xffffffffu), static_cast<size_t>(tri)});
+  std::sort(out.begin(), out.end(), [](const BoundaryEdge& a, const BoundaryEdge& b) { return a.v0 != b.v0 ? a.v0 < b.v0 : a.v1 < b.v1; });
+  return out;
+}
+
 }  // namespace
 
 BrowOutline::BrowOutline(const surface::RefinedMesh& mesh) {
@@ -50,6 +74,39 @@ BrowOutline::BrowOutline(const surface::RefinedMesh& mesh) {
         }
       }
     }
+  // Each side's distance to the region's edge on a grid of kCellMm over its bounds (|x|, y).
+  std::vector<glm::vec2> edge[2];
+  for (const BoundaryEdge& e : region_boundary(mesh, surface::Part::Brow))
+    for (const glm::vec3& p : {rest[e.v0], 0.5f * (rest[e.v0] + rest[e.v1])}) edge[p.x >= 0.f ? 0 : 1].emplace_back(std::abs(p.x), p.y);
+  for (int k = 0; k < 2; ++k) {
+    Side& sd = side_[k];
+    if (!(sd.x1 > sd.x0) || edge[k].empty()) continue;
+    float y0 = 1e9f, y1 = -1e9f;
+    for (int b = 0; b < kBins; ++b)
+      if (sd.hi[static_cast<size_t>(b)] >= sd.lo[static_cast<size_t>(b)])
+        y0 = std::min(y0, sd.lo[static_cast<size_t>(b)]), y1 = std::max(y1, sd.hi[static_cast<size_t>(b)]);
+    sd.grid0 = glm::vec2(sd.x0 - kCellMm, y0 - kCellMm);
+    sd.nx = static_cast<int>(std::ceil((sd.x1 - sd.x0) / kCellMm)) + 3;
+    sd.ny = static_cast<int>(std::ceil((y1 - y0) / kCellMm)) + 3;
+    sd.edge_distance.resize(static_cast<size_t>(sd.nx) * static_cast<size_t>(sd.ny));
+    for (int j = 0; j < sd.ny; ++j)
+      for (int i = 0; i < sd.nx; ++i) {
+        const glm::vec2 q = sd.grid0 + kCellMm * glm::vec2(static_cast<float>(i), static_cast<float>(j));
+        float d2 = std::numeric_limits<float>::infinity();
+        for (const glm::vec2& e : edge[k]) d2 = std::min(d2, glm::dot(q - e, q - e));
+        sd.edge_distance[static_cast<size_t>(j * sd.nx + i)] = std::sqrt(d2);
+      }
+  }
+}
+
+float BrowOutline::Side::distance_to_edge(float ax, float y) const {
+  if (edge_distance.empty()) return 1e9f;
+  const float fx = std::clamp((ax - grid0.x) / kCellMm, 0.f, static_cast<float>(nx - 1) - 1e-3f);
+  const float fy = std::clamp((y - grid0.y) / kCellMm, 0.f, static_cast<float>(ny - 1) - 1e-3f);
+  const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+  const float tx = fx - static_cast<float>(i), ty = fy - static_cast<float>(j);
+  auto at = [&](int a, int b) { return edge_distance[static_cast<size_t>(b * nx + a)]; };
+  return (1.f - ty) * ((1.f - tx) * at(i, j) + tx * at(i + 1, j)) + ty * ((1.f - tx) * at(i, j + 1) + tx * at(i + 1, j + 1));
 }
 
 int BrowOutline::Side::bin(float ax) const {
@@ -64,7 +121,7 @@ float BrowOutline::density(glm::vec3 p) const {
   const float u = std::clamp((std::abs(p.x) - sd.x0) / (sd.x1 - sd.x0), 0.f, 1.f);
   const float v = std::clamp((p.y - sd.lo[b]) / (sd.hi[b] - sd.lo[b]), 0.f, 1.f);
   return smoothstep(0.f, 0.2f, v) * smoothstep(0.f, 0.33f, 1.f - v) * smoothstep(0.f, 0.1f, u) *
-         (1.f - 0.5f * smoothstep(0.6f, 1.f, u));
+         (1.f - 0.5f * smoothstep(0.6f, 1.f, u)) * smoothstep(0.f, kEdgeFadeMm, sd.distance_to_edge(std::abs(p.x), p.y));
 }
 
 LashBand::LashBand(const std::vector<surface::RefinedMesh>& meshes, size_t m) {
@@ -92,32 +149,20 @@ LashBand::LashBand(const std::vector<surface::RefinedMesh>& meshes, size_t m) {
   for (int k = 0; k < 2; ++k)
     for (int kind : {1, 0})
       if (count[kind][k]) side_[k].c = sum[kind][k] / static_cast<float>(count[kind][k]);
-  // The Lash region's boundary edges (those of one Lash triangle), each with its triangle; an
-  // edge is on the margin when the way out of the region across it (from the triangle's centroid
-  // to the edge, square to the edge) heads towards the eye's centre, within 60 degrees in x, y.
-  auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b); };
-  std::unordered_map<std::uint64_t, std::int64_t> edges;  // the Lash triangle, -1 once a second one shares it
-  for (size_t tri = 0; tri < tris; ++tri) {
-    if (!lash(tri)) continue;
-    for (int k = 0; k < 3; ++k) {
-      auto [it, fresh] = edges.try_emplace(key(corner(tri, k), corner(tri, (k + 1) % 3)), static_cast<std::int64_t>(tri));
-      if (!fresh) it->second = -1;
-    }
-  }
-  for (const auto& [e, tri] : edges) {
-    if (tri < 0) continue;
-    const std::uint32_t v0 = static_cast<std::uint32_t>(e >> 32), v1 = static_cast<std::uint32_t>(e & 0xffffffffu);
-    const glm::vec3 mid = 0.5f * (rest[v0] + rest[v1]);
+  // An edge of the Lash region's boundary is on the margin when the way out of the region across
+  // it (from its triangle's centroid to the edge, square to the edge) heads towards the eye's
+  // centre, within 60 degrees in x, y.
+  for (const BoundaryEdge& e : region_boundary(mesh, surface::Part::Lash)) {
+    const glm::vec3 mid = 0.5f * (rest[e.v0] + rest[e.v1]);
     const int k = mid.x >= 0.f ? 0 : 1;
-    const size_t t = static_cast<size_t>(tri);
-    const glm::vec3 tc = (rest[corner(t, 0)] + rest[corner(t, 1)] + rest[corner(t, 2)]) / 3.f;
-    const glm::vec3 along = glm::normalize(rest[v1] - rest[v0]);
+    const glm::vec3 tc = (rest[corner(e.tri, 0)] + rest[corner(e.tri, 1)] + rest[corner(e.tri, 2)]) / 3.f;
+    const glm::vec3 along = glm::normalize(rest[e.v1] - rest[e.v0]);
     glm::vec3 out = mid - tc;
     out -= glm::dot(out, along) * along;
     const glm::vec2 o(out.x, out.y), in = side_[k].c - glm::vec2(mid.x, mid.y);
     if (!(glm::dot(o, in) > 0.5f * glm::length(o) * glm::length(in))) continue;
-    side_[k].margin.push_back(rest[v0]);
-    side_[k].margin.push_back(rest[v1]);
+    side_[k].margin.push_back(rest[e.v0]);
+    side_[k].margin.push_back(rest[e.v1]);
   }
   for (Side& sd : side_) {  // (sorted, so the margin does not depend on the hash map's order)
     std::sort(sd.margin.begin(), sd.margin.end(), [](glm::vec3 a, glm::vec3 b) {

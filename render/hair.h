@@ -32,7 +32,9 @@ HairCurves grow_hair(const std::vector<surface::RefinedMesh>& meshes, const Skin
 // (rest space, Pref) are binned along x from the medial end to the tail, with the lowest and
 // highest y in each bin; density() is 1 inside and falls smoothly to 0 at that outline over the
 // lowest fifth of the height, the top third and the medial tenth, and to half over the tail's
-// last 40 %. 1 everywhere for a mesh without brows.
+// last 40 %; and it falls to 0 over the last kEdgeFadeMm before the tagged triangles' own edge,
+// whose steps (the cage's faces) the bins' outline does not follow. 1 everywhere for a mesh
+// without brows.
 class BrowOutline {
  public:
   BrowOutline() = default;
@@ -41,10 +43,16 @@ class BrowOutline {
 
  private:
   static constexpr int kBins = 12;
+  static constexpr float kCellMm = 0.5f, kEdgeFadeMm = 2.f;
   struct Side {
     float x0 = 1e9f, x1 = -1e9f;  // |x| of the medial end and of the tail
     std::vector<float> lo, hi;    // per bin along |x|: lowest and highest y
+    // The distance (|x|, y) to the tagged region's edge on a kCellMm grid from grid0.
+    glm::vec2 grid0{0.f};
+    int nx = 0, ny = 0;
+    std::vector<float> edge_distance;
     int bin(float ax) const;
+    float distance_to_edge(float ax, float y) const;  // bilinear on the grid
   };
   Side side_[2];  // 0 = +X (the head's left)
 };

@@ -1,7 +1,10 @@
 #include "render/materials.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
+#include <vector>
 #include <fstream>
 
 #include <glm/geometric.hpp>
@@ -348,9 +351,9 @@ TEST(Hair, LashesGrowInRowsAtTheLidMargin) {
   }
 }
 
-// A brow's density is 1 inside and falls to 0 at its outline (bottom, top, medial end) and to
-// half at the tail, on a 40 x 10 mm patch of Brow triangles on the head's left (+X).
-TEST(Hair, BrowsThinOutTowardsTheirOutline) {
+// A 40 x 10 mm patch of Brow triangles on the head's left (+X), 1 mm cells, with the cells of
+// `skin_cells` (i, j) tagged Skin instead.
+surface::RefinedMesh brow_patch(const std::vector<std::pair<int, int>>& skin_cells = {}) {
   surface::RefinedMesh m;
   const int nx = 40, ny = 10;
   for (int j = 0; j <= ny; ++j)
@@ -359,27 +362,42 @@ TEST(Hair, BrowsThinOutTowardsTheirOutline) {
     for (int i = 0; i < nx; ++i) {
       const auto v = static_cast<std::uint32_t>(j * (nx + 1) + i), w = v + nx + 1;
       for (std::uint32_t k : {v, v + 1, w + 1, v, w + 1, w}) m.indices.push_back(k);
-      m.tri_parts.push_back(surface::Part::Brow);
-      m.tri_parts.push_back(surface::Part::Brow);
+      const bool skin = std::find(skin_cells.begin(), skin_cells.end(), std::make_pair(i, j)) != skin_cells.end();
+      m.tri_parts.push_back(skin ? surface::Part::Skin : surface::Part::Brow);
+      m.tri_parts.push_back(skin ? surface::Part::Skin : surface::Part::Brow);
     }
-  const BrowOutline o(m);
+  return m;
+}
+
+// A brow's density is 1 inside and falls to 0 at its outline (bottom, top, medial end) and to
+// about half towards the tail, and to 0 at the tagged triangles' own edge.
+TEST(Hair, BrowsThinOutTowardsTheirOutline) {
+  const BrowOutline o(brow_patch());
   EXPECT_NEAR(o.density({25.f, 5.f, 80.f}), 1.f, 1e-5f);   // inside
   EXPECT_NEAR(o.density({25.f, 0.f, 80.f}), 0.f, 1e-5f);   // the lower border
   EXPECT_NEAR(o.density({25.f, 10.f, 80.f}), 0.f, 1e-5f);  // the upper border
   EXPECT_NEAR(o.density({10.f, 5.f, 80.f}), 0.f, 1e-5f);   // the medial end
-  EXPECT_NEAR(o.density({50.f, 5.f, 80.f}), 0.5f, 1e-5f);  // the tail
+  EXPECT_NEAR(o.density({47.f, 5.f, 80.f}), 0.546f, 0.01f);  // towards the tail
+  EXPECT_NEAR(o.density({50.f, 5.f, 80.f}), 0.f, 1e-5f);     // the tail's end, the patch's edge
   const float low = o.density({25.f, 1.f, 80.f}), high = o.density({25.f, 9.f, 80.f});
   EXPECT_GT(low, 0.1f);
   EXPECT_LT(low, 0.9f);
   EXPECT_LT(high, low);  // the upper border feathers out over more of the height
   EXPECT_EQ(o.density({-25.f, 0.f, 80.f}), 1.f);  // no brow on that side: no outline
+  // A step in the lower edge (the cells under x 30-35 are skin) inside one of the outline's bins
+  // along x (33.3-36.7 mm): just above the step the bins' outline alone gives 0.65, the edge 0.
+  std::vector<std::pair<int, int>> step;
+  for (int i = 20; i < 25; ++i) step.emplace_back(i, 0);
+  const BrowOutline stepped(brow_patch(step));
+  EXPECT_LT(stepped.density({34.f, 1.2f, 80.f}), 0.05f);
+  EXPECT_GT(stepped.density({36.f, 1.2f, 80.f}), 0.1f);  // past the step the brow goes on lower
   EXPECT_EQ(BrowOutline().density({25.f, 0.f, 80.f}), 1.f);
 
   // The hairs follow it: fewer roots in the patch's lowest millimetre than in a middle one.
   SkinParams p = default_skin();
   p.lash_density_per_mm2 = 0.f;
   p.brow_density_per_mm2 = 20.f;
-  const HairCurves h = grow_hair({m}, p);
+  const HairCurves h = grow_hair({brow_patch()}, p);
   int bottom = 0, middle = 0;
   for (size_t s = 0; s < h.strand_count; ++s) {
     const float y = h.vertices[s * 5].y;
