@@ -196,6 +196,7 @@ LashBand::LashBand(const std::vector<surface::RefinedMesh>& meshes, size_t m) {
 
 float LashBand::margin_distance(glm::vec3 p) const {
   const Side& sd = side_[p.x >= 0.f ? 0 : 1];
+  if (sd.margin.empty()) return 0.f;  // no margin found: the whole strip grows lashes
   float d2 = std::numeric_limits<float>::infinity();
   for (const glm::vec3& q : sd.margin) d2 = std::min(d2, glm::dot(p - q, p - q));
   return std::sqrt(d2);

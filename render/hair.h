@@ -62,14 +62,15 @@ class BrowOutline {
 // runs from the margin a millimetre or more up the upper lid and down the lower, and further at
 // its ends, so lashes grown over all of it started off the margin). The margin is the edge of the
 // Lash region towards the eye opening: a boundary edge of the region's triangles (rest space)
-// across which the way out of the region (from its triangle's centroid to the edge, square to the
-// edge) heads towards the eye's centre, within 60 degrees in x, y; the region's other boundary
-// edges lead up (or down) the lid or along the margin at its ends. margin_distance() is the distance to
-// the nearest vertex of those edges (rest space, Pref), root_density() the share of lashes kept
-// there (1 within 0.6 kRowsMm, 0 from kRowsMm), and boost() the factor on the lash density that
-// keeps each side's lash count (its Lash area times the density) when only that share grows.
-// centre() is the eye's centre in x, y (its iris and pupil, from any of the meshes; without an
-// eye, the centroid of that side's Lash triangles), from which the lashes fan out.
+// across which the way out of the region (from its triangle's centroid to the edge, square to
+// the edge) heads towards the eye's centre, within 60 degrees in x, y; the region's other
+// boundary edges lead up (or down) the lid, or along the margin at its ends. margin_distance()
+// is the distance to the nearest vertex of those edges (0 on a side where none was found, so the
+// whole strip grows lashes), root_density() the share of lashes kept there (1 within
+// 0.6 kRowsMm, 0 from kRowsMm), and boost() the factor on the lash density that keeps each
+// side's lash count (its Lash area times the density) when only that share grows. centre() is
+// the eye's centre in x, y (its iris and pupil, from any of the meshes; without an eye, the
+// centroid of that side's Lash triangles), from which the lashes fan out.
 class LashBand {
  public:
   static constexpr float kRowsMm = 0.6f;
