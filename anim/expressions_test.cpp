@@ -291,14 +291,20 @@ TEST_P(Emotion, ReachesItsPrototypeAndMovesTheKeyLandmarks) {
     EXPECT_GT(m.at("upper_lip_up"), m.at("corner_up") + 3.0); // ... in its middle, not a smile
     EXPECT_GT(m.at("chin_up"), 0.5);        // ... the chin boss and lower lip pushed up
     EXPECT_LT(m.at("jaw_drop"), 1.0);       // over a closed jaw
+    EXPECT_LT(m.at("corner_up"), -1.0);     // ... under lip corners turned down (AU15)
     // The brows come down only as far as AU9 pulls the nose root (FACS-2002): no AU4 knit and no
-    // AU7 squeeze, the eyes narrowed from below by the raised cheeks; anger's glare is both.
+    // AU7 squeeze; anger's glare is both.
     EXPECT_LT(m.at("brow_inner_up"), -0.3);
     EXPECT_GT(m.at("brow_inner_up"), -2.0);
     EXPECT_LT(m.at("brow_in"), 1.5);
+    // The eyes narrowed from both sides (Ekman & Friesen 1975, Unmasking the Face): the lower lids
+    // pushed up by the raised cheeks, the upper lids lowered. With the upper lids open (-0.7 mm,
+    // aperture -26 %) the face-analysis model read the face as neutral at every framing.
     EXPECT_GT(m.at("cheek_up"), 1.0);
-    EXPECT_LT(m.at("eye_aperture_pct"), -15.0);
-    EXPECT_GT(m.at("eye_aperture_pct"), -40.0);
+    EXPECT_GT(m.at("lower_lid_up"), 2.0);
+    EXPECT_LT(m.at("upper_lid_up"), -2.0);
+    EXPECT_LT(m.at("eye_aperture_pct"), -35.0);
+    EXPECT_GT(m.at("eye_aperture_pct"), -60.0);  // narrowed, not shut
   }
   expect_plausible(f.plaus, e, e == "fear" ? 2 : 0);  // fear's AU5: the outer canthus faces
 }
