@@ -11,6 +11,7 @@
 #include <map>
 
 #include "anim/animate.h"
+#include "anim/expressions.h"
 #include "anim/face_rig.h"
 #include "anim/muscles.h"
 #include "scenes/head_generator.h"
@@ -129,6 +130,7 @@ struct LipFigures {
   float open_accented = 0, open_plain = 0;  // mean widest aperture, accented / unaccented aa
   float rounded_width = 0;  // mouth width at the rounded vowel's narrowest, mm
   float rest_width = 0;     // mouth width at rest
+  int most_flipped = 0;     // the most skin faces turned over in one frame (anim::plausibility)
 };
 
 LipFigures lip_figures(const std::string& emotion_line) {
@@ -154,6 +156,8 @@ LipFigures lip_figures(const std::string& emotion_line) {
   r.rounded_width = 1e9f;
   for (size_t i : f.frames_in(1.55, 1.8)) r.rounded_width = std::min(r.rounded_width, f.width(i));
   r.rest_width = f.gap(f.head.skin.points, "mouth.corner_l", "mouth.corner_r");
+  for (const auto& skin : f.skin)
+    r.most_flipped = std::max(r.most_flipped, mien::anim::plausibility(f.head, skin, {}).flipped_faces);
   return r;
 }
 
@@ -164,12 +168,24 @@ const std::map<std::string, LipFigures>& lip_figures_by_emotion() {
       out[e] = lip_figures(std::string("emotion ") + e + (std::string(e) == "neutral" ? "" : " 1.0"));
     for (const auto& [e, r] : out)
       std::printf("lips %-9s bilabial max %.2f mm, open vowels median %.2f mm (accented %.2f, plain %.2f), "
-                  "rounded width %.2f of %.2f mm at rest\n",
+                  "rounded width %.2f of %.2f mm at rest, at most %d faces turned over\n",
                   e.c_str(), r.closure_max, r.open_median, r.open_accented, r.open_plain, r.rounded_width,
-                  r.rest_width);
+                  r.rest_width, r.most_flipped);
     return out;
   }();
   return m;
+}
+
+// No emotion turns more skin over than the neutral face does while it speaks and blinks (two faces
+// at the inner canthi, where the lid margins meet in a blink): the held poses of
+// anim/expressions_test do not show what the springs do in motion. Disgust's cheek raise at full
+// with the upper lids lowered turned the skin under the inner canthi over in six faces as the
+// expression came on, while its held pose turned none.
+TEST(Pipeline, NoEmotionTurnsMoreSkinOverThanNeutralInMotion) {
+  const auto& all = lip_figures_by_emotion();
+  const int neutral = all.at("neutral").most_flipped;
+  EXPECT_LE(neutral, 2);
+  for (const auto& [e, r] : all) EXPECT_LE(r.most_flipped, neutral) << e;
 }
 
 TEST(Pipeline, BilabialsCloseUnderEveryEmotion) {
