@@ -145,6 +145,8 @@ class Builder {
   Patch make_patch(const Rect& r, const std::function<glm::vec2(float, float, float)>& inner,
                    const std::vector<float>& s, const std::function<Part(int)>& ring_part);
   void close_patch(Patch& P, const Rect& r, const std::function<Part(int)>& ring_part);
+  // Untangles the quads a ring patch's inner rings fold at rest (their innermost and the boundary stay).
+  void relax_rings(Patch& P, int iterations, float step);
   void build_grid();
   // Keeps the upper half of a patch's innermost ring above the lower half (each vertex over
   // its mirror spoke) by at least min_gap * sin(psi): the lip line and lid margins never start
@@ -232,6 +234,49 @@ void Builder::close_patch(Patch& P, const Rect& r, const std::function<Part(int)
     }
   for (int j = r.j0; j < r.j1; ++j)
     for (int i = r.i0; i < r.i1; ++i) hole[j][col(i)] = true;
+}
+
+void Builder::relax_rings(Patch& P, int iterations, float step) {
+  // Rings cast onto a sharply curved part of the skin (the alar crease) bunch where the projection
+  // slides down into the crease, and neighbouring spokes can cross there: a quad folded into a bow
+  // tie at rest, which a pose then turns over. The corners of such quads (seen from the skin's
+  // normal, a corner turning the wrong way) move `step` of the way to the mean of their four
+  // neighbours (the rings inside and outside on their spoke, their ring neighbours) and are put
+  // back on the skin (HeadShape::project), until none is left or `iterations` have run. The
+  // innermost ring and the boundary stay; so do the quads that are already sound, and with them
+  // the wing's shape.
+  const int N = static_cast<int>(P.cell.size()), R = static_cast<int>(P.rings.size());
+  auto at = [&](int r, int k) -> glm::vec3& { return m.points[P.rings[r][((k % N) + N) % N]]; };
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<char> move(static_cast<size_t>(R * N), 0);
+    bool any = false;
+    for (int r = 0; r + 1 < R; ++r)
+      for (int k = 0; k < N; ++k) {
+        const glm::vec3 q[4] = {at(r, k), at(r + 1, k), at(r + 1, k + 1), at(r, k + 1)};
+        glm::vec3 n(0.f);
+        for (int c = 0; c < 4; ++c) n += glm::cross(q[c], q[(c + 1) % 4]);
+        bool bad = false;
+        for (int c = 0; c < 4; ++c)
+          bad |= glm::dot(glm::cross(q[(c + 1) % 4] - q[c], q[(c + 2) % 4] - q[(c + 1) % 4]), n) < 0.f;
+        if (!bad) continue;
+        any = true;
+        for (int dr : {0, 1})
+          for (int dk : {0, 1}) move[static_cast<size_t>((r + dr) * N + (k + dk) % N)] = 1;
+      }
+    if (!any) break;
+    std::vector<std::pair<int, glm::vec3>> next;
+    for (int r = 1; r + 1 < R; ++r)
+      for (int k = 0; k < N; ++k) {
+        if (!move[static_cast<size_t>(r * N + k)]) continue;
+        const glm::vec3 p = at(r, k);
+        const glm::vec3 mean = 0.25f * (at(r - 1, k) + at(r + 1, k) + at(r, k - 1) + at(r, k + 1));
+        next.emplace_back(P.rings[r][k], S.project(p + step * (mean - p)));
+      }
+    for (const auto& [v, p] : next) {
+      m.points[v] = p;
+      par[v] = S.angles_of(p);
+    }
+  }
 }
 
 void Builder::separate_halves(Patch& P, float min_gap) {
@@ -523,6 +568,8 @@ void Builder::build_nostrils() {
       par[v] = S.angles_of(p);
     }
   const std::vector<float> ring_s{0.f, 0.1f, 0.2f, 0.31f, 0.42f, 0.53f, 0.65f, 0.8f};
+  std::vector<int> first_ids;          // the first side's inner ring vertices ...
+  std::vector<glm::vec3> first_rest;   // ... where they were cast, before untangling
   for (float side : {1.f, -1.f}) {
     const Rect rs = side > 0.f ? r : Rect{-r.i1, -r.i0, r.j0, r.j1};
     Patch P = patch_frame(rs);
@@ -563,6 +610,25 @@ void Builder::build_nostrils() {
       P.rings.push_back(ids);
     }
     P.rings.push_back(boundary);
+    // The first side's inner rings are untangled on the skin; the second side takes their mirror
+    // images (each vertex the first side's at its mirrored rest position), so the head stays
+    // exactly symmetric whatever rounding does to the two sides' projections.
+    if (side > 0.f) {
+      for (size_t ring = 1; ring + 1 < P.rings.size(); ++ring)
+        for (int v : P.rings[ring]) first_ids.push_back(v), first_rest.push_back(m.points[v]);
+      relax_rings(P, 100, 0.5f);
+    } else {
+      for (size_t ring = 1; ring + 1 < P.rings.size(); ++ring)
+        for (int v : P.rings[ring]) {
+          const glm::vec3 q{-m.points[v].x, m.points[v].y, m.points[v].z};
+          size_t best = 0;
+          for (size_t i = 1; i < first_rest.size(); ++i)
+            if (glm::length(first_rest[i] - q) < glm::length(first_rest[best] - q)) best = i;
+          const glm::vec3 u = m.points[first_ids[best]];
+          m.points[v] = {-u.x, u.y, u.z};
+          par[v] = S.angles_of(m.points[v]);
+        }
+    }
     close_patch(P, rs, [](int) { return Part::Skin; });
     // The vestibule: two rings up (and a little back) from the rim, narrowing, closed by a fan.
     glm::vec3 c(0.f);

@@ -1,5 +1,6 @@
 #include "scenes/head_generator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -201,6 +202,40 @@ TEST(HeadGenerator, RejectsBadParametersAndTables) {
   }
   const Anthropometry partial = parse_anthropometry("nose_width 43 41\n", "t.tsv");
   EXPECT_THROW(generate_head({}, partial), InputError);
+}
+
+// The nostril patches' rings are cast onto the skin round the ala, over its sharply curved
+// crease; where the projection slid into the crease, neighbouring spokes crossed and folded quads
+// into bow ties at rest (121 mm² of them on the default head, the largest 11.8 mm², one at the
+// crease's top a sliver that AU9 turned over into a dark stroke beside the nostril). A quad is
+// folded when, seen along its normal, one of its corners turns the wrong way. What is left after
+// the untangling (Builder::relax_rings) are small faces at the rim's tight curve.
+TEST(HeadGenerator, NostrilPatchesAreNotFoldedAtRest) {
+  for (const surface::HeadParams& hp : {surface::HeadParams{}, surface::HeadParams{35.f, 0.5f, 2u},
+                                        surface::HeadParams{70.f, 0.f, 1u}, surface::HeadParams{25.f, 1.f, 1u}}) {
+    const ControlMesh& m = generate_head(hp).skin;
+    double total = 0, largest = 0;
+    size_t off = 0;
+    for (int f = 0; f < m.face_count(); ++f) {
+      const int n = m.face_vertex_counts[f];
+      if (n == 4) {
+        glm::vec3 q[4], c(0.f), nrm(0.f);
+        for (int k = 0; k < 4; ++k) q[k] = m.points[m.face_vertex_indices[off + k]], c += 0.25f * q[k];
+        for (int k = 0; k < 4; ++k) nrm += glm::cross(q[k], q[(k + 1) % 4]);
+        bool folded = false;
+        for (int k = 0; k < 4; ++k)
+          folded |= glm::dot(glm::cross(q[(k + 1) % 4] - q[k], q[(k + 2) % 4] - q[(k + 1) % 4]), nrm) < 0.f;
+        if (folded && std::fabs(c.x) < 26.f && c.y > -46.f && c.y < -24.f && c.z > 85.f) {
+          const double area = 0.5 * glm::length(nrm);
+          total += area;
+          largest = std::max(largest, area);
+        }
+      }
+      off += static_cast<size_t>(n);
+    }
+    EXPECT_LT(largest, 3.0) << "seed " << hp.seed << " sex " << hp.sex << " age " << hp.age;
+    EXPECT_LT(total, 25.0) << "seed " << hp.seed << " sex " << hp.sex << " age " << hp.age;
+  }
 }
 
 // The nasolabial fold runs from beside the nose wing down to beside the mouth corner and ends
