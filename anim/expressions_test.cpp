@@ -299,7 +299,8 @@ TEST_P(Emotion, ReachesItsPrototypeAndMovesTheKeyLandmarks) {
     EXPECT_LT(m.at("brow_in"), 1.5);
     // The eyes narrowed from both sides (Ekman & Friesen 1975, Unmasking the Face): the lower lids
     // pushed up by the raised cheeks, the upper lids lowered. With the upper lids open (-0.7 mm,
-    // aperture -26 %) the face-analysis model read the face as neutral at every framing.
+    // aperture -26 %) the face-analysis model read the face as neutral (0.75 framed by default, 0.98
+    // close up); narrowed, it splits between neutral and anger.
     EXPECT_GT(m.at("cheek_up"), 1.0);
     EXPECT_GT(m.at("lower_lid_up"), 2.0);
     EXPECT_LT(m.at("upper_lid_up"), -2.0);
