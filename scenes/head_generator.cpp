@@ -568,8 +568,6 @@ void Builder::build_nostrils() {
       par[v] = S.angles_of(p);
     }
   const std::vector<float> ring_s{0.f, 0.1f, 0.2f, 0.31f, 0.42f, 0.53f, 0.65f, 0.8f};
-  std::vector<int> first_ids;          // the first side's inner ring vertices ...
-  std::vector<glm::vec3> first_rest;   // ... where they were cast, before untangling
   for (float side : {1.f, -1.f}) {
     const Rect rs = side > 0.f ? r : Rect{-r.i1, -r.i0, r.j0, r.j1};
     Patch P = patch_frame(rs);
@@ -610,25 +608,6 @@ void Builder::build_nostrils() {
       P.rings.push_back(ids);
     }
     P.rings.push_back(boundary);
-    // The first side's inner rings are untangled on the skin; the second side takes their mirror
-    // images (each vertex the first side's at its mirrored rest position), so the head stays
-    // exactly symmetric whatever rounding does to the two sides' projections.
-    if (side > 0.f) {
-      for (size_t ring = 1; ring + 1 < P.rings.size(); ++ring)
-        for (int v : P.rings[ring]) first_ids.push_back(v), first_rest.push_back(m.points[v]);
-      relax_rings(P, 100, 0.5f);
-    } else {
-      for (size_t ring = 1; ring + 1 < P.rings.size(); ++ring)
-        for (int v : P.rings[ring]) {
-          const glm::vec3 q{-m.points[v].x, m.points[v].y, m.points[v].z};
-          size_t best = 0;
-          for (size_t i = 1; i < first_rest.size(); ++i)
-            if (glm::length(first_rest[i] - q) < glm::length(first_rest[best] - q)) best = i;
-          const glm::vec3 u = m.points[first_ids[best]];
-          m.points[v] = {-u.x, u.y, u.z};
-          par[v] = S.angles_of(m.points[v]);
-        }
-    }
     close_patch(P, rs, [](int) { return Part::Skin; });
     // The vestibule: two rings up (and a little back) from the rim, narrowing, closed by a fan.
     glm::vec3 c(0.f);
@@ -650,6 +629,17 @@ void Builder::build_nostrils() {
     P.tucks = {t1, t2};
     (side > 0.f ? nostril_l : nostril_r) = std::move(P);
   }
+  // The left patch's inner rings are untangled on the skin; the right one's take their mirror
+  // images (pairs found while the two sides are still cast alike), so the head stays exactly
+  // symmetric whatever rounding does to the two sides' projections.
+  const std::vector<int> mirror = mirror_map(m);
+  relax_rings(nostril_l, 100, 0.5f);
+  for (size_t ring = 1; ring + 1 < nostril_r.rings.size(); ++ring)
+    for (int v : nostril_r.rings[ring])
+      if (const int u = mirror[static_cast<size_t>(v)]; u >= 0) {
+        m.points[v] = {-m.points[u].x, m.points[u].y, m.points[u].z};
+        par[v] = S.angles_of(m.points[v]);
+      }
 }
 
 void Builder::build_grid_faces() {
