@@ -38,13 +38,13 @@ Posed pose_face(const FacePose& pose) {
 }
 
 // The lips never pass into the teeth (0 mm: the rig's teeth contact keeps the skin 0.2 mm clear
-// of a proxy that contains the dental arch, and this measures against the arch's own cage).
-// `folds` is how many faces may turn over: AU5 and the blink (AU45) fold two faces at the canthi,
-// a known limit of the cage there.
-void expect_plausible(const Plausibility& p, const std::string& what, int folds = 0) {
+// of a proxy that contains the dental arch, and this measures against the arch's own cage), and
+// no face turns over (the blink and AU43 turned two over at the inner canthi before the closing
+// lids met at the canthus' height beside it: anim/muscles.cpp, up_down_at_corner).
+void expect_plausible(const Plausibility& p, const std::string& what) {
   EXPECT_GE(p.lip_teeth, 0.0) << what << ": a lip vertex passes into the teeth";
   EXPECT_GE(p.lid_eyeball, -0.05) << what << ": a lid vertex passes into the eyeball";
-  EXPECT_LE(p.flipped_faces, folds) << what << ": skin folded through itself";
+  EXPECT_EQ(p.flipped_faces, 0) << what << ": skin folded through itself";
   EXPECT_GE(p.lid_order, -0.02) << what << ": lower lid above the upper";
   EXPECT_GE(p.lip_order, -0.02) << what << ": lower lip above the upper";
 }
@@ -83,7 +83,9 @@ TEST(AuTargets, MalformedRowsAreRejectedWithTheirLine) {
 TEST(AuTargets, RestFaceMeasuresZero) {
   const Posed p = pose_face(FacePose{});
   for (const auto& [k, v] : p.m)
-    if (k != "sclera_above_iris" && k != "mouth_opening") EXPECT_NEAR(v, 0.0, 1e-4) << k;
+    if (k != "sclera_above_iris" && k != "mouth_opening") {
+      EXPECT_NEAR(v, 0.0, 1e-4) << k;
+    }
   EXPECT_LT(std::fabs(p.m.at("mouth_opening")), 1.0);
   expect_plausible(p.plaus, "rest");
 }
@@ -118,7 +120,9 @@ TEST(TeethContact, LipsPressPurseAndSuckInWithoutEnteringTheTeeth) {
     const Plausibility p = plausibility(fx().head, rig.head_space_skin(), f.parts);
     std::printf("%-16s lips to teeth %.2f mm\n", what.c_str(), p.lip_teeth);
     EXPECT_GE(p.lip_teeth, 0.0) << what << ": a lip vertex passes into the teeth";
-    if (what != "AU17+23+24+28") EXPECT_EQ(p.flipped_faces, 0) << what;  // that one folds a lip face
+    if (what != "AU17+23+24+28") {  // that one folds a lip face
+      EXPECT_EQ(p.flipped_faces, 0) << what;
+    }
   }
 }
 
@@ -195,7 +199,7 @@ TEST_P(AuAmplitude, ReachesItsTargetRows) {
     EXPECT_GE(v, t.lo) << t.label() << " " << t.measure << " (au_targets.tsv:" << t.line << ")";
     EXPECT_LE(v, t.hi) << t.label() << " " << t.measure << " (au_targets.tsv:" << t.line << ")";
     std::printf("%-6s lips to teeth %.2f mm\n", t.label().c_str(), p.plaus.lip_teeth);
-    expect_plausible(p.plaus, t.label(), t.label() == "AU5" || t.label() == "AU43" || t.label() == "AU45" ? 4 : 0);
+    expect_plausible(p.plaus, t.label());
   }
   EXPECT_GT(rows, 0) << "no row for " << GetParam();
 }
@@ -307,7 +311,7 @@ TEST_P(Emotion, ReachesItsPrototypeAndMovesTheKeyLandmarks) {
     EXPECT_LT(m.at("eye_aperture_pct"), -35.0);
     EXPECT_GT(m.at("eye_aperture_pct"), -60.0);  // narrowed, not shut
   }
-  expect_plausible(f.plaus, e, e == "fear" ? 2 : 0);  // fear's AU5: the outer canthus faces
+  expect_plausible(f.plaus, e);
 }
 
 // Intensity scales an emotion smoothly: every AU linearly, the face monotonically, with no jump.
@@ -322,7 +326,7 @@ TEST_P(Emotion, IntensityScalesItSmoothly) {
     for (int au = 1; au < kMaxAu; ++au) EXPECT_NEAR(p.au[au], full.au[au] * i / 4.0, 1e-5) << e << " AU" << au;
     const Posed f = pose_face(p);
     v.push_back(f.m.at(key));
-    expect_plausible(f.plaus, e + " at " + std::to_string(i / 4.0), e == "fear" ? 2 : 0);
+    expect_plausible(f.plaus, e + " at " + std::to_string(i / 4.0));
   }
   const double total = v.back() - v.front();
   ASSERT_GT(std::fabs(total), 1.0) << e;

@@ -1,4 +1,5 @@
 #include "anim/face_rig.h"
+#include "anim/expressions.h"
 
 #include <cmath>
 #include <cstdint>
@@ -136,6 +137,31 @@ TEST(FaceRig, ABlinkClosesTheLidsWhateverRaisesThem) {
   FacePose raised;
   raised.au[1] = raised.au[2] = raised.au[5] = 1.f;
   EXPECT_GT(gap(solve_pose(raised), "eye_l"), open + 1.5f);
+}
+
+// The closed lids meet at the canthi: beside each corner the upper margin comes down to the
+// corner's height and no further (anim/muscles.cpp, up_down_at_corner), so no skin turns over in
+// a blink or a lid droop, on heads of either sex and several individuals. Before, the margins met
+// at the open eye's meeting line everywhere and the default head turned two faces over at the
+// inner canthi; measured on the corner's angle instead of its height, a female head (seed 2)
+// still turned two over at the outer canthi, which lie close to the lid's axis.
+TEST(FaceRig, ClosingLidsTurnNoSkinOverAtTheCanthi) {
+  for (float sex : {0.f, 1.f})
+    for (unsigned seed : {1u, 2u, 3u}) {
+      surface::HeadParams hp;
+      hp.sex = sex;
+      hp.seed = seed;
+      const surface::HeadModel head = scenes::generate_head(hp);
+      FaceRig rig(head, load_muscle_system(head));
+      for (int au : {45, 43}) {
+        FacePose p;
+        p.au[au] = 1.f;
+        rig.reset();
+        const FaceFrame f = rig.solve(p, 0, 0.0);
+        EXPECT_EQ(plausibility(head, rig.head_space_skin(), f.parts).flipped_faces, 0)
+            << "AU" << au << " sex " << sex << " seed " << seed;
+      }
+    }
 }
 
 TEST(FaceRig, MouthAndNoseActionUnits) {

@@ -254,6 +254,25 @@ void point_field(const Def& d, ForceType type, const LipMask& mask, MuscleCompon
   }
 }
 
+// A closing lid's travel beside a canthus. Elsewhere the upper margin turns down by tu of the
+// gap to its partner on the lower margin and the lower one up by tl (tu + tl > 1: they meet and
+// press). The closed margins pass through the canthi, which their tendons hold, so where the
+// upper vertex comes down to a corner's height (across the axis) before it meets its partner, at
+// the share c of the gap, they meet there instead: the share of the travel turns from c next to
+// the corner to tu / (tu + tl) over kCanthusBlendMm of margin, and so does the pressing overlap.
+// Meeting at tu / (tu + tl) took the upper margin's vertex beside the inner canthus 5-6 degrees
+// below it, and the skin between them turned over in every blink.
+constexpr float kCanthusBlendMm = 5.f;
+void up_down_at_corner(float c, float from_corner_mm, float* up, float* down) {
+  const float total = *up + *down;
+  if (!(c > 0.f && c < 1.f) || total <= 0.f) return;
+  const float share = *up / total;
+  const float s = std::clamp(from_corner_mm / kCanthusBlendMm, 0.f, 1.f), w = s * s * (3.f - 2.f * s);
+  const float meet = c + (share - c) * w, scale = 1.f + (total - 1.f) * w;
+  *up = meet * scale;
+  *down = (1.f - meet) * scale;
+}
+
 void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
   const auto& P = d.head->skin.points;
   const int n = static_cast<int>(P.size());
@@ -264,6 +283,13 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
   const glm::vec3 ez = glm::normalize(glm::vec3(0, 0, 1) - a.z * a);
   const glm::vec3 ey = glm::cross(ez, a);
   auto beta = [&](const glm::vec3& p) { const glm::vec3 v = p - c.pivot; return std::atan2(glm::dot(v, ey), glm::dot(v, ez)); };
+  // The turn that brings p down to q's height across the axis (p's angle less the front one at
+  // that height); NaN when p's circle about the axis does not reach it.
+  auto turn_to_height = [&](const glm::vec3& p, const glm::vec3& q) {
+    const glm::vec3 v = p - c.pivot;
+    const float r = std::hypot(glm::dot(v, ey), glm::dot(v, ez)), h = glm::dot(q - c.pivot, ey);
+    return std::fabs(h) < r ? beta(p) - std::asin(h / r) : std::numeric_limits<float>::quiet_NaN();
+  };
   if (d.has("lid")) {
     const std::string lid = d.text("lid");
     const float tu = d.num("travel_upper"), tl = d.num("travel_lower");
@@ -282,13 +308,26 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
     const int ka = ring_position(ring0, d.head->skin.landmark(lid + ".inner"));
     const int kb = ring_position(ring0, d.head->skin.landmark(lid + ".outer"));
     if (ka < 0 || kb < 0) d.fail("lid", "the corners of '" + lid + "' are not on its ring0");
+    const bool closing = d.has("closes") && d.raw("closes") == "yes";
     std::vector<float> spoke(N, 0.f);
     try {
       const auto* judge = d.head->skin.find_loop(lid + ".ring2");
-      for (auto [ku, kl] : ring_upper_lower_pairs(ring0, ka, kb, P, judge ? judge->vertices : std::vector<int>{})) {
-        const float gap = std::max(0.f, beta(P[ring0[ku]]) - beta(P[ring0[kl]]));
-        spoke[ku] = gap * tu;
-        spoke[kl] = -gap * tl;
+      const auto pairs = ring_upper_lower_pairs(ring0, ka, kb, P, judge ? judge->vertices : std::vector<int>{});
+      // Distance along the upper margin from the pair next to each corner (pairs run from ka).
+      std::vector<float> from_a(pairs.size(), 0.f), from_b(pairs.size(), 0.f);
+      for (size_t i = 1; i < pairs.size(); ++i)
+        from_a[i] = from_a[i - 1] + glm::length(P[ring0[pairs[i].first]] - P[ring0[pairs[i - 1].first]]);
+      for (size_t i = 0; i < pairs.size(); ++i) from_b[i] = from_a.back() - from_a[i];
+      for (size_t i = 0; i < pairs.size(); ++i) {
+        const auto [ku, kl] = pairs[i];
+        const glm::vec3 pu = P[ring0[ku]];
+        const float gap = std::max(0.f, beta(pu) - beta(P[ring0[kl]]));
+        float up = tu, down = tl;
+        if (closing && gap > 0.f)
+          up_down_at_corner(turn_to_height(pu, P[ring0[from_a[i] <= from_b[i] ? ka : kb]]) / gap,
+                            std::min(from_a[i], from_b[i]), &up, &down);
+        spoke[ku] = gap * up;
+        spoke[kl] = -gap * down;
       }
     } catch (const std::invalid_argument& e) {
       d.fail("lid", std::string(e.what()));
@@ -342,7 +381,6 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
 }
 
 MuscleComponent build_component(const Def& d, ForceType type) {
-  const Line& L = *d.line;
   MuscleComponent c;
   c.type = type;
   LipMask mask;  // 0 none, 1 upper lip only, -1 lower lip only

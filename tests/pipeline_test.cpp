@@ -176,16 +176,14 @@ const std::map<std::string, LipFigures>& lip_figures_by_emotion() {
   return m;
 }
 
-// No emotion turns more skin over than the neutral face does while it speaks and blinks (two faces
-// at the inner canthi, where the lid margins meet in a blink): the held poses of
+// No skin turns over while the face speaks and blinks under any emotion: the held poses of
 // anim/expressions_test do not show what the springs do in motion. Disgust's cheek raise at full
 // with the upper lids lowered turned the skin under the inner canthi over in six faces as the
-// expression came on, while its held pose turned none.
-TEST(Pipeline, NoEmotionTurnsMoreSkinOverThanNeutralInMotion) {
-  const auto& all = lip_figures_by_emotion();
-  const int neutral = all.at("neutral").most_flipped;
-  EXPECT_LE(neutral, 2);
-  for (const auto& [e, r] : all) EXPECT_LE(r.most_flipped, neutral) << e;
+// expression came on, while its held pose turned none; before the closing lids met at the height of
+// the canthi beside them (anim/muscles.cpp, up_down_at_corner), every blink turned two faces over at
+// the inner canthi under every emotion but sadness.
+TEST(Pipeline, NoEmotionTurnsSkinOverInMotion) {
+  for (const auto& [e, r] : lip_figures_by_emotion()) EXPECT_EQ(r.most_flipped, 0) << e;
 }
 
 TEST(Pipeline, BilabialsCloseUnderEveryEmotion) {
