@@ -256,12 +256,12 @@ void point_field(const Def& d, ForceType type, const LipMask& mask, MuscleCompon
 
 // A closing lid's travel beside a canthus. Elsewhere the upper margin turns down by tu of the
 // gap to its partner on the lower margin and the lower one up by tl (tu + tl > 1: they meet and
-// press). The closed margins pass through the canthi, which their tendons hold, so where the
-// upper vertex comes down to a corner's height (across the axis) before it meets its partner, at
-// the share c of the gap, they meet there instead: the share of the travel turns from c next to
-// the corner to tu / (tu + tl) over kCanthusBlendMm of margin, and so does the pressing overlap.
-// Meeting at tu / (tu + tl) took the upper margin's vertex beside the inner canthus 5-6 degrees
-// below it, and the skin between them turned over in every blink.
+// press). The closed margins pass through the canthi, which their tendons hold, so where a
+// corner's height (across the lid's axis) lies between the two partners, the upper one reaching
+// it after the share c of the gap, they meet there instead: the share of the travel turns from c
+// at the pair next to the corner to tu / (tu + tl) over kCanthusBlendMm of margin, and so does the
+// pressing overlap. Meeting at tu / (tu + tl) took the upper margin's vertex beside the inner
+// canthus 5-6 degrees below it, and the skin between them turned over in every blink.
 constexpr float kCanthusBlendMm = 5.f;
 void up_down_at_corner(float c, float from_corner_mm, float* up, float* down) {
   const float total = *up + *down;
