@@ -343,10 +343,27 @@ void Builder::build_grid() {
   hole.assign(NR, std::vector<bool>(NC, false));
   for (int i = 0; i < NC; ++i) {
     const float th = theta(i);
-    const float y_top = std::max(S.hit_angles(th, kPhiB).y - 8.f, L.y_neck_cut + 20.f);
+    const glm::vec3 dir{std::sin(th), 0.f, std::cos(th)};
+    const float y_phi_b = S.hit_angles(th, kPhiB).y;
+    const float y_top = std::max(y_phi_b - 8.f, L.y_neck_cut + 20.f);
+    // In front the first row above the neck lies on the chin, so the neck's top row is raised to
+    // the cervicomental angle, where the throat, climbing, turns forward under the chin: the
+    // highest height (up to 8 mm under the chin's row) at which the skin still stands within 4 mm
+    // of the throat's radius at the row's usual height. 6 mm under the angle, the row left
+    // Catmull-Clark to fill it with one slope from throat to chin. The raise fades out between 12
+    // and 28 degrees, where the chin's row comes down to the jaw's side and no angle is left.
+    const float y_last = L.y_neck_cut + (y_top - L.y_neck_cut) * static_cast<float>(NL - 1) / NL;
+    float raise = 1.f;  // the neck rows' heights over the cut are scaled by this
+    if (const float w = 1.f - smoothstep(12.f * kDeg, 28.f * kDeg, std::fabs(th)); w > 0.f) {
+      auto radius_at = [&](float y) { const glm::vec3 h = S.hit_from({0.f, y, -16.f}, dir); return std::hypot(h.x, h.z + 16.f); };
+      const float r0 = radius_at(y_last);
+      float angle = y_last;
+      for (float y = y_last + 0.5f; y < y_phi_b - 8.f && radius_at(y) < r0 + 4.f; y += 0.5f) angle = y;
+      raise = (y_last + w * (angle - y_last) - L.y_neck_cut) / (y_last - L.y_neck_cut);
+    }
     for (int j = 0; j < NL; ++j) {
-      const float y = L.y_neck_cut + (y_top - L.y_neck_cut) * static_cast<float>(j) / NL;
-      glm::vec3 p = S.hit_from({0.f, y, -16.f}, {std::sin(th), 0.f, std::cos(th)});
+      const float y = L.y_neck_cut + (y_top - L.y_neck_cut) * static_cast<float>(j) / NL * raise;
+      glm::vec3 p = S.hit_from({0.f, y, -16.f}, dir);
       if (i == 0 || i == NC / 2) p.x = 0.f;
       p.y = y;
       gid[j][i] = add(p, S.angles_of(p), true);

@@ -391,6 +391,41 @@ std::map<int, float> cheek_section(float theta_deg) {
   return out;
 }
 
+// The throat turns forward under the chin at the cervicomental angle (in profile, the neck's front
+// rises to the submental plane, which climbs gently to the chin), not along one slope from neck to
+// chin. Measured on the midline profile of the refined skin: the lowest heights at which it stands
+// 10 mm and 30 mm ahead of the throat. The cage's top neck row once lay 6 mm under the angle and
+// the next row on the chin, and subdivision filled the angle: 9.0 mm between the two, 6.5 now
+// (about 5 on the shape the cage is cast on).
+TEST(HeadProportions, ThroatTurnsUnderTheChinAtTheCervicomentalAngle) {
+  const RefinedMesh& s = skin();
+  const float y_chin = at("chin").y;
+  // The skin's midline profile in front: where its triangles' edges cross x = 0.
+  std::vector<glm::vec2> profile;  // (y, z)
+  for (size_t t = 0; t < s.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 a = s.P[s.indices[3 * t + k]], b = s.P[s.indices[3 * t + (k + 1) % 3]];
+      if ((a.x < 0.f) == (b.x < 0.f) || a.z < 0.f) continue;
+      const glm::vec3 q = a + (b - a) * (a.x / (a.x - b.x));
+      if (q.y < y_chin && q.y > y_chin - 80.f) profile.push_back({q.y, q.z});
+    }
+  std::vector<float> throat;
+  for (const glm::vec2& p : profile)
+    if (p.x < y_chin - 50.f) throat.push_back(p.y);
+  ASSERT_GE(throat.size(), 3u);
+  std::sort(throat.begin(), throat.end());
+  const float z_throat = throat[throat.size() / 2];
+  auto lowest_ahead = [&](float d) {
+    float y = 0.f;
+    for (const glm::vec2& p : profile)
+      if (p.y > z_throat + d) y = std::min(y, p.x);
+    return y;
+  };
+  const float y10 = lowest_ahead(10.f), y30 = lowest_ahead(30.f);
+  std::printf("throat z %.1f; 10 mm ahead from y %.1f, 30 mm ahead from y %.1f (chin %.1f)\n", z_throat, y10, y30, y_chin);
+  EXPECT_LT(y30 - y10, 7.5f);
+}
+
 TEST(HeadProportions, CheeksAreFullBetweenTheCheekboneAndTheJawLine) {
   // A young adult's malar and buccal soft tissue is convex from the zygoma down to the jaw line,
   // with no hollow or step at rest. In vertical sections through the cheek, the skin between the
