@@ -308,7 +308,10 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
     const int ka = ring_position(ring0, d.head->skin.landmark(lid + ".inner"));
     const int kb = ring_position(ring0, d.head->skin.landmark(lid + ".outer"));
     if (ka < 0 || kb < 0) d.fail("lid", "the corners of '" + lid + "' are not on its ring0");
-    const bool closing = d.has("closes") && d.raw("closes") == "yes";
+    if (d.has("closes")) {
+      if (d.raw("closes") != "yes" && d.raw("closes") != "no") d.fail("closes", "closes= must be yes or no");
+      c.closes = d.raw("closes") == "yes";
+    }
     std::vector<float> spoke(N, 0.f);
     try {
       const auto* judge = d.head->skin.find_loop(lid + ".ring2");
@@ -323,7 +326,7 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
         const glm::vec3 pu = P[ring0[ku]];
         const float gap = std::max(0.f, beta(pu) - beta(P[ring0[kl]]));
         float up = tu, down = tl;
-        if (closing && gap > 0.f)
+        if (c.closes && gap > 0.f)
           up_down_at_corner(turn_to_height(pu, P[ring0[from_a[i] <= from_b[i] ? ka : kb]]) / gap,
                             std::min(from_a[i], from_b[i]), &up, &down);
         spoke[ku] = gap * up;
@@ -345,10 +348,6 @@ void rotation_field(const Def& d, const LipSplit& split, MuscleComponent& c) {
     if (d.head->skin.find_loop(lid + ".tuck")) apply_ring(lid + ".tuck", fall.empty() ? 1.f : fall[0]);
     c.max_angle = 0.f;
     c.lid = lid;
-    if (d.has("closes")) {
-      if (d.raw("closes") != "yes" && d.raw("closes") != "no") d.fail("closes", "closes= must be yes or no");
-      c.closes = d.raw("closes") == "yes";
-    }
     if (d.has("shell") && !c.closes) d.fail("shell", "shell= needs closes=yes");
     if (c.closes) {
       const float shell = d.num("shell", 0.f);

@@ -349,7 +349,7 @@ void Builder::build_grid() {
     // In front the first row above the neck lies on the chin, so the neck's top row is raised to
     // the cervicomental angle, where the throat, climbing, turns forward under the chin: the
     // highest height (up to 8 mm under the chin's row) at which the skin still stands within 4 mm
-    // of the throat's radius at the row's usual height. 6 mm under the angle, the row left
+    // of the throat's radius at the row's usual height. 7 mm under the angle, the row left
     // Catmull-Clark to fill it with one slope from throat to chin. The raise fades out between 12
     // and 28 degrees, where the chin's row comes down to the jaw's side and no angle is left.
     const float y_last = L.y_neck_cut + (y_top - L.y_neck_cut) * static_cast<float>(NL - 1) / NL;

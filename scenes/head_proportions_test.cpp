@@ -394,7 +394,7 @@ std::map<int, float> cheek_section(float theta_deg) {
 // The throat turns forward under the chin at the cervicomental angle (in profile, the neck's front
 // rises to the submental plane, which climbs gently to the chin), not along one slope from neck to
 // chin. Measured on the midline profile of the refined skin: the lowest heights at which it stands
-// 10 mm and 30 mm ahead of the throat. The cage's top neck row once lay 6 mm under the angle and
+// 10 mm and 30 mm ahead of the throat. The cage's top neck row once lay 7 mm under the angle and
 // the next row on the chin, and subdivision filled the angle: 9.0 mm between the two, 6.5 now
 // (about 5 on the shape the cage is cast on).
 TEST(HeadProportions, ThroatTurnsUnderTheChinAtTheCervicomentalAngle) {
