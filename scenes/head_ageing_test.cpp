@@ -244,7 +244,9 @@ TEST(SoftTissueAgeing, JowlsSagRatherThanSwellAndTheMouthIsYoungAt35) {
   const float corner_y = m.points[m.landmark("mouth.corner_l")].y;
   for (const AgeingEffect& e : table().effects) {
     const float cy = m.points[m.landmark(e.landmark)].y + e.offset.y;
-    if (e.mode == AgeingEffect::Mode::Normal && cy < corner_y - 5.f) EXPECT_LT(e.dir.x, 0.f) << e.name << " swells the lower face";
+    if (e.mode == AgeingEffect::Mode::Normal && cy < corner_y - 5.f) {
+      EXPECT_LT(e.dir.x, 0.f) << e.name << " swells the lower face";
+    }
   }
   const AgeingEffect* jowl = table().find("jowl");
   ASSERT_NE(jowl, nullptr);

@@ -204,37 +204,61 @@ TEST(HeadGenerator, RejectsBadParametersAndTables) {
   EXPECT_THROW(generate_head({}, partial), InputError);
 }
 
+// A quad is folded when, seen along its normal, one of its corners turns the wrong way: its
+// centre and area.
+std::vector<std::pair<glm::vec3, double>> folded_quads(const ControlMesh& m) {
+  std::vector<std::pair<glm::vec3, double>> out;
+  size_t off = 0;
+  for (int f = 0; f < m.face_count(); ++f) {
+    const int n = m.face_vertex_counts[f];
+    if (n == 4) {
+      glm::vec3 q[4], c(0.f), nrm(0.f);
+      for (int k = 0; k < 4; ++k) q[k] = m.points[m.face_vertex_indices[off + k]], c += 0.25f * q[k];
+      for (int k = 0; k < 4; ++k) nrm += glm::cross(q[k], q[(k + 1) % 4]);
+      bool folded = false;
+      for (int k = 0; k < 4; ++k)
+        folded |= glm::dot(glm::cross(q[(k + 1) % 4] - q[k], q[(k + 2) % 4] - q[(k + 1) % 4]), nrm) < 0.f;
+      if (folded) out.emplace_back(c, 0.5 * glm::length(nrm));
+    }
+    off += static_cast<size_t>(n);
+  }
+  return out;
+}
+
 // The nostril patches' rings are cast onto the skin round the ala, over its sharply curved
 // crease; where the projection slid into the crease, neighbouring spokes crossed and folded quads
 // into bow ties at rest (121 mm² of them on the default head, the largest 11.8 mm², one at the
-// crease's top a sliver that AU9 turned over into a dark stroke beside the nostril). A quad is
-// folded when, seen along its normal, one of its corners turns the wrong way. What is left after
-// the untangling (Builder::relax_rings) are small faces at the rim's tight curve.
+// crease's top a sliver that AU9 turned over into a dark stroke beside the nostril). What is left
+// after the untangling (Builder::relax_rings) are small faces at the rim's tight curve.
 TEST(HeadGenerator, NostrilPatchesAreNotFoldedAtRest) {
   for (const surface::HeadParams& hp : {surface::HeadParams{}, surface::HeadParams{35.f, 0.5f, 2u},
                                         surface::HeadParams{70.f, 0.f, 1u}, surface::HeadParams{25.f, 1.f, 1u}}) {
-    const ControlMesh& m = generate_head(hp).skin;
     double total = 0, largest = 0;
-    size_t off = 0;
-    for (int f = 0; f < m.face_count(); ++f) {
-      const int n = m.face_vertex_counts[f];
-      if (n == 4) {
-        glm::vec3 q[4], c(0.f), nrm(0.f);
-        for (int k = 0; k < 4; ++k) q[k] = m.points[m.face_vertex_indices[off + k]], c += 0.25f * q[k];
-        for (int k = 0; k < 4; ++k) nrm += glm::cross(q[k], q[(k + 1) % 4]);
-        bool folded = false;
-        for (int k = 0; k < 4; ++k)
-          folded |= glm::dot(glm::cross(q[(k + 1) % 4] - q[k], q[(k + 2) % 4] - q[(k + 1) % 4]), nrm) < 0.f;
-        if (folded && std::fabs(c.x) < 26.f && c.y > -46.f && c.y < -24.f && c.z > 85.f) {
-          const double area = 0.5 * glm::length(nrm);
-          total += area;
-          largest = std::max(largest, area);
-        }
+    for (const auto& [c, area] : folded_quads(generate_head(hp).skin))
+      if (std::fabs(c.x) < 26.f && c.y > -46.f && c.y < -24.f && c.z > 85.f) {
+        total += area;
+        largest = std::max(largest, area);
       }
-      off += static_cast<size_t>(n);
-    }
     EXPECT_LT(largest, 3.0) << "seed " << hp.seed << " sex " << hp.sex << " age " << hp.age;
     EXPECT_LT(total, 25.0) << "seed " << hp.seed << " sex " << hp.sex << " age " << hp.age;
+  }
+}
+
+// The neck's rows are cast from its axis, the head's from the head's origin. Where the two meet
+// the first head row jumps, behind the jaw angle from the jaw's underside to the neck's side, and
+// the neck's top row once jumped with it: a quad there folded into a bow tie (50 mm² on seed 3).
+// Behind, the rows once fell into the notch under the skull (two bow ties of 256-353 mm² on three
+// of these heads; HeadProportions.NapeRisesToTheOcciputWithoutANotch).
+TEST(HeadGenerator, NeckIsNotFoldedAtRest) {
+  for (const surface::HeadParams& hp :
+       {surface::HeadParams{}, surface::HeadParams{35.f, 0.f, 1u}, surface::HeadParams{35.f, 1.f, 1u}, surface::HeadParams{35.f, 0.5f, 2u},
+        surface::HeadParams{35.f, 0.2f, 3u}, surface::HeadParams{85.f, 0.5f, 1u}, surface::HeadParams{60.f, 0.3f, 5u}}) {
+    const surface::HeadModel h = generate_head(hp);
+    const float y_chin = at(h.skin, "chin").y;
+    for (const auto& [c, area] : folded_quads(h.skin)) {
+      EXPECT_FALSE(c.y < y_chin + 40.f && (c.z < 0.f || std::fabs(c.x) > 40.f))
+          << "a quad of " << area << " mm² at (" << c.x << ", " << c.y << ", " << c.z << ") on seed " << hp.seed << " sex " << hp.sex << " age " << hp.age;
+    }
   }
 }
 
@@ -259,9 +283,10 @@ TEST(HeadGenerator, NasolabialLoopRunsFromTheNoseWingToBesideTheMouthCorner) {
         const glm::vec3 q = h.skin.points[v];
         EXPECT_GT(q.x * corner.x, 0.f) << side << " " << age;  // on its own side
         lowest = std::min(lowest, q.y);
-        if (q.y < corner.y)
+        if (q.y < corner.y) {
           EXPECT_GT(std::fabs(q.x), std::fabs(corner.x)) << side << " " << age << ": below the corner at x " << q.x
                                                          << " y " << q.y << ", medial of the corner x " << corner.x;
+        }
       }
       EXPECT_GT(lowest, corner.y - 8.f) << side << " " << age;
       const glm::vec3 top = h.skin.points[loop->vertices.front()];

@@ -426,6 +426,46 @@ TEST(HeadProportions, ThroatTurnsUnderTheChinAtTheCervicomentalAngle) {
   EXPECT_LT(y30 - y10, 7.5f);
 }
 
+// In profile the nape rises from the neck to the occiput, the neck's muscles (trapezius,
+// splenius, semispinalis) filling the space under the skull up to the nuchal lines: the back of
+// the head comes no further forward between the nape and the occiput than the nape stands at
+// mid-neck. Measured on sections of the refined skin at the midline and 25 mm to each side: the
+// backmost skin per millimetre of height, from 50 mm under the chin up to the occiput's backmost
+// point. The neck's column once faded out 22 mm over the menton behind, leaving a notch under the
+// skull that the cage's rows fell into: the profile came 38 mm forward of the nape on the midline
+// and 42 mm 25 mm to the side, and two control quads there were folded into bow ties of 256 mm²
+// (HeadGenerator.NeckIsNotFoldedAtRest). Now 2.0 and 2.4 mm, just above the nape: the neck's
+// gentle lordosis.
+TEST(HeadProportions, NapeRisesToTheOcciputWithoutANotch) {
+  const RefinedMesh& s = skin();
+  const float y_chin = at("chin").y;
+  for (float x0 : {0.f, 25.f, -25.f}) {
+    std::map<int, float> back;  // height (mm, floor) -> the backmost z
+    for (size_t t = 0; t < s.triangle_count(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3 a = s.P[s.indices[3 * t + k]], b = s.P[s.indices[3 * t + (k + 1) % 3]];
+        if ((a.x < x0) == (b.x < x0) || a.z > -20.f) continue;
+        const glm::vec3 q = a + (b - a) * ((x0 - a.x) / (b.x - a.x));
+        const int y = static_cast<int>(std::floor(q.y));
+        if (auto it = back.find(y); it == back.end() || q.z < it->second) back[y] = q.z;
+      }
+    const auto nape = back.lower_bound(static_cast<int>(y_chin) - 50);  // (the rows are a few mm apart)
+    ASSERT_NE(nape, back.end()) << x0;
+    const int y_nape = nape->first;
+    int y_occ = y_nape;
+    for (const auto& [y, z] : back)
+      if (y > y_nape && y < 60 && z < back[y_occ]) y_occ = y;
+    float forward = 0.f;
+    int y_fwd = y_nape;
+    for (const auto& [y, z] : back)
+      if (y > y_nape && y < y_occ && z - back[y_nape] > forward) forward = z - back[y_nape], y_fwd = y;
+    std::printf("x %+.0f: nape z %.1f at y %d, occiput z %.1f at y %d; the profile comes %.1f mm forward of the nape at y %d\n", x0,
+                back[y_nape], y_nape, back[y_occ], y_occ, forward, y_fwd);
+    EXPECT_LT(back[y_occ], back[y_nape] - 8.f) << x0;  // the occiput stands out behind the nape
+    EXPECT_LT(forward, 3.f) << x0;
+  }
+}
+
 TEST(HeadProportions, CheeksAreFullBetweenTheCheekboneAndTheJawLine) {
   // A young adult's malar and buccal soft tissue is convex from the zygoma down to the jaw line,
   // with no hollow or step at rest. In vertical sections through the cheek, the skin between the

@@ -30,7 +30,8 @@ struct HeadSculpt {
   float cheek_hollow = 4.f;          // face block pulled in below the cheekbones
   float neck_flare = 14.f;           // extra neck half-width at the cut (toward the shoulders)
   float neck_fade = -10.f;           // height over the menton where the neck's column fades in front
-  float neck_rise = 30.f;            // ... and behind the jaw angle (its sides and back rise to the skull base)
+  float neck_rise = 90.f;            // ... and behind the jaw angle (its sides and back rise to the skull base)
+  float nape_depth = 5.f;            // the neck's back stands this much further back at the top of the rise
   float cheekbone_blend = 14.f;      // smooth-union radius of the cheekbones into the face
   float cheekbone_depth = 18.f;      // forward radius of the cheekbone (malar) form
   float lid_cage_upper = 1.5f, lid_cage_lower = 0.5f;  // cage lid margin beyond the anthropometric

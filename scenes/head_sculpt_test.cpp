@@ -69,6 +69,25 @@ float half_width(float y0, float z_min = -1e9f) {
   return w;
 }
 
+// The cage's half-width at height y0 where its edges cross that height (the neck's rows lie 16-18
+// mm apart, so none need lie within a few millimetres of it), over the points in front of z_min.
+float section_half_width(float y0, float z_min = -1e9f) {
+  const ControlMesh& m = head().skin;
+  float w = 0.f;
+  size_t off = 0;
+  for (int f = 0; f < m.face_count(); ++f) {
+    const int n = m.face_vertex_counts[f];
+    for (int k = 0; k < n; ++k) {
+      const glm::vec3 a = m.points[m.face_vertex_indices[off + k]], b = m.points[m.face_vertex_indices[off + (k + 1) % n]];
+      if ((a.y < y0) == (b.y < y0)) continue;
+      const glm::vec3 q = a + (b - a) * ((y0 - a.y) / (b.y - a.y));
+      if (q.z > z_min) w = std::max(w, std::fabs(q.x));
+    }
+    off += static_cast<size_t>(n);
+  }
+  return w;
+}
+
 TEST(HeadSculpt, MouthFollowsTheDentalArch) {
   // The corners sink back into the cheeks; the lips stand before the skin around them.
   EXPECT_GT(at("lip.upper_mid").z - at("mouth.corner_l").z, 8.f);
@@ -127,10 +146,10 @@ TEST(HeadSculpt, JawTapersAndTheNeckIsAdultWidth) {
   const auto* cut = head().skin.find_loop("neck.cut");
   ASSERT_NE(cut, nullptr);
   const float y_cut = head().skin.points[cut->vertices[0]].y;
-  const float mid = half_width(0.5f * (y_cut + at("chin").y) - 10.f);
+  const float mid = section_half_width(0.5f * (y_cut + at("chin").y) - 10.f);
   EXPECT_GT(2.f * mid, 100.f);
   EXPECT_LT(2.f * mid, 125.f);
-  EXPECT_GT(half_width(y_cut + 1.f), mid + 2.f);
+  EXPECT_GT(section_half_width(y_cut + 1.f), mid + 2.f);
 }
 
 TEST(HeadSculpt, NoseBaseShowsNostrils) {

@@ -299,13 +299,18 @@ float HeadShape::field(const glm::vec3& P) const {
   // The muzzle over the dental arch carries the lower-face profile (lips, sulcus, chin).
   f = smin(f, muzzle(P), S.muzzle_blend);
   // Neck: an elliptic cylinder that fades out inside the head and widens toward the shoulders.
+  // In front it fades out under the chin, inside the jaw. From 10 mm in front of the gonion back
+  // it rises behind the jaw to the skull base, and the nape, filled by the trapezius, splenius and
+  // semispinalis up to the nuchal lines, stands further back as it rises to the occiput: no notch
+  // under the skull, behind the jaw or under the ear.
   {
     const float flare = S.neck_flare * smoothstep(L.y_menton - 10.f, L.y_neck_cut, p.y);
-    const float rx = L.neck_half_width + flare, rz = 54.f + 0.5f * flare, cz = -16.f - 0.3f * flare;
+    const float rx = L.neck_half_width + flare, cz = -16.f - 0.3f * flare;
+    float rz = 54.f + 0.5f * flare;
+    if (p.z < cz) rz += S.nape_depth * smoothstep(L.y_menton, L.y_menton + S.neck_rise, p.y);
     float n = (std::sqrt(p.x * p.x / (rx * rx) + (p.z - cz) * (p.z - cz) / (rz * rz)) - 1.f) * rz;
-    // The neck fades out under the chin in front, but rises behind the jaw angle to the skull
-    // base at the sides and back (no notch between the jaw and the neck).
-    const float y_fade = L.y_menton + S.neck_fade + (S.neck_rise - S.neck_fade) * smoothstep(0.f, -40.f, p.z);
+    const float behind = smoothstep(S.jaw_back + 34.f, S.jaw_back + 14.f, p.z);
+    const float y_fade = L.y_menton + S.neck_fade + (S.neck_rise - S.neck_fade) * behind;
     n += std::max(0.f, p.y - y_fade) * 1.2f;
     f = smin(f, n, 14.f);
   }
