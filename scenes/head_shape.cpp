@@ -299,10 +299,10 @@ float HeadShape::field(const glm::vec3& P) const {
   // The muzzle over the dental arch carries the lower-face profile (lips, sulcus, chin).
   f = smin(f, muzzle(P), S.muzzle_blend);
   // Neck: an elliptic cylinder that fades out inside the head and widens toward the shoulders.
-  // In front it fades out under the chin, inside the jaw. From 10 mm in front of the gonion back
-  // it rises behind the jaw to the skull base, and the nape, filled by the trapezius, splenius and
-  // semispinalis up to the nuchal lines, stands further back as it rises to the occiput: no notch
-  // under the skull, behind the jaw or under the ear.
+  // In front it fades out under the chin, inside the jaw. Over the ramus (from 34 to 14 mm in front
+  // of its back border) it rises behind the jaw to the skull base, and the nape, filled by the
+  // trapezius, splenius and semispinalis up to the nuchal lines, stands further back as it rises
+  // to the occiput: no notch under the skull, behind the jaw or under the ear.
   {
     const float flare = S.neck_flare * smoothstep(L.y_menton - 10.f, L.y_neck_cut, p.y);
     const float rx = L.neck_half_width + flare, cz = -16.f - 0.3f * flare;
