@@ -346,13 +346,13 @@ void Builder::build_grid() {
   // column to the next). The top row comes down to within 3 mm of its neighbours' heights, so it
   // does not jump with them and shear the quads between the two rows over (a quad folded into a
   // bow tie there when it did: scenes/head_generator_test NeckIsNotFoldedAtRest).
-  std::vector<float> y_phi_b(NC);
-  for (int i = 0; i < NC; ++i) y_phi_b[static_cast<size_t>(i)] = S.hit_angles(theta(i), kPhiB).y;
+  std::vector<float> phi_b_height(NC);
+  for (int i = 0; i < NC; ++i) phi_b_height[static_cast<size_t>(i)] = S.hit_angles(theta(i), kPhiB).y;
+  auto y_phi_b = [&](int i) { return phi_b_height[static_cast<size_t>((i + NC) % NC)]; };
   for (int i = 0; i < NC; ++i) {
     const float th = theta(i);
     const glm::vec3 dir{std::sin(th), 0.f, std::cos(th)};
-    const float y_low = std::min(y_phi_b[static_cast<size_t>(i)], std::min(y_phi_b[static_cast<size_t>((i + NC - 1) % NC)],
-                                                                         y_phi_b[static_cast<size_t>((i + 1) % NC)]) + 3.f);
+    const float y_low = std::min(y_phi_b(i), std::min(y_phi_b(i - 1), y_phi_b(i + 1)) + 3.f);
     const float y_top = std::max(y_low - 8.f, L.y_neck_cut + 20.f);
     // In front the first row above the neck lies on the chin, so the neck's top row is raised to
     // the cervicomental angle, where the throat, climbing, turns forward under the chin: the
@@ -366,7 +366,7 @@ void Builder::build_grid() {
       auto radius_at = [&](float y) { const glm::vec3 h = S.hit_from({0.f, y, -16.f}, dir); return std::hypot(h.x, h.z + 16.f); };
       const float r0 = radius_at(y_last);
       float angle = y_last;
-      for (float y = y_last + 0.5f; y < y_phi_b[static_cast<size_t>(i)] - 8.f && radius_at(y) < r0 + 4.f; y += 0.5f) angle = y;
+      for (float y = y_last + 0.5f; y < y_phi_b(i) - 8.f && radius_at(y) < r0 + 4.f; y += 0.5f) angle = y;
       raise = (y_last + w * (angle - y_last) - L.y_neck_cut) / (y_last - L.y_neck_cut);
     }
     for (int j = 0; j < NL; ++j) {
