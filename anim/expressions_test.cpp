@@ -224,7 +224,7 @@ struct Prototype {
 const std::vector<Prototype>& prototypes() {
   static const std::vector<Prototype> k{
       {"happiness", {6, 12}},      {"sadness", {1, 4, 15}},          {"surprise", {1, 2, 5, 26}},
-      {"fear", {1, 2, 4, 5, 7, 20, 25, 26}}, {"anger", {4, 5, 7, 10, 16, 23}}, {"disgust", {9, 10, 17}},
+      {"fear", {1, 4, 5, 7, 20, 25, 26}}, {"anger", {4, 5, 7, 10, 16, 23}}, {"disgust", {9, 10, 17}},
   };
   return k;
 }
@@ -237,9 +237,8 @@ TEST_P(Emotion, ReachesItsPrototypeAndMovesTheKeyLandmarks) {
   for (const auto& p : prototypes())
     if (p.emotion == e)
       for (int au : p.aus) {
-        // Surprise's AU5 is 5B (slight), anger's 5* (any intensity, EMFACS); fear's AU2 is slight
-        // under its AU1 (the straightened brow, below).
-        const float apex = (au == 5 && (e == "surprise" || e == "anger")) || (au == 2 && e == "fear") ? 0.3f : 0.5f;
+        // Surprise's AU5 is 5B (slight), anger's 5* (any intensity, EMFACS).
+        const float apex = au == 5 && (e == "surprise" || e == "anger") ? 0.3f : 0.5f;
         EXPECT_GE(pose.au[au], apex) << e << " AU" << au;
       }
   const Posed f = pose_face(pose);
@@ -266,10 +265,12 @@ TEST_P(Emotion, ReachesItsPrototypeAndMovesTheKeyLandmarks) {
     // together (surprise's stay apart), the lips stretched sideways (surprise's drop slack).
     EXPECT_GT(m.at("brow_inner_up"), 3.0);
     EXPECT_GT(m.at("brow_in"), 1.5);
-    // The fear brow is straight, the inner corners about as high as the tails (Ekman & Friesen
-    // 1975): AU4 draws the heads together without cancelling AU1 (surprise's arch lifts the
-    // middle and the tail more, AU4 at 1 over AU2 0.8 left the inner corners 6 mm under the tails).
-    EXPECT_GT(m.at("brow_inner_up"), m.at("brow_outer_up"));
+    // The raise is the inner corners' (AU1 under AU4, no AU2): AU4 draws the heads together
+    // without cancelling AU1, and the tails stay about level. Surprise's arch lifts the middle and
+    // the tails; with the tails lifted too (AU2 at 0.15-0.3) the face-analysis model read the
+    // close-up as surprise (scenes/rules/default.rules).
+    EXPECT_GT(m.at("brow_inner_up"), m.at("brow_outer_up") + 3.0);
+    EXPECT_LT(m.at("brow_outer_up"), 1.5);
     EXPECT_LT(m.at("brow_mid_up") - m.at("brow_inner_up"), 2.0);
     EXPECT_GT(m.at("upper_lid_up"), 2.0);       // lids up (AU5 against AU4 and AU7) ...
     EXPECT_GT(m.at("sclera_above_iris"), 1.0);  // ... baring sclera above the iris
