@@ -81,6 +81,15 @@ TEST(InputFaults, MuscleTablesNameTheColumn) {
   EXPECT_EQ(error(ok + "x LR sheet =chin\n", "", ""), "m.tsv:2:12: expected key=value, got '=chin'");
   EXPECT_EQ(error(ok + "x Q sheet\n", "", ""), "m.tsv:2:3: side must be LR or M, not 'Q'");
   EXPECT_EQ(error(ok + "x M\n", "", ""), "m.tsv:2:5: expected: name side type key=value...");
+  // A field that reaches no skin moves nothing: an error at the point that misses, per side.
+  const std::string none = ", so it would move nothing: move its points onto the skin or widen its zone";
+  EXPECT_EQ(error(ok + "x M point_attraction center=chin+(0,0,200) radius=10 contraction=1\n", "", ""),
+            "m.tsv:2:29: this field reaches no skin vertex" + none);
+  EXPECT_EQ(error(ok + "x LR linear origin=chin+(0,0,300) insertion=chin+(0,0,290) angle=5 falloff=2 contraction=1\n", "",
+                  ""),
+            "m.tsv:2:45: this field reaches no skin vertex on side l" + none);
+  EXPECT_EQ(error(ok + "x LR sheet origin=chin+(0,0,300) insertion=chin+(0,0,290) width=2 reach=2 contraction=1\n", "", ""),
+            "m.tsv:2:44: this field reaches no skin vertex on side l" + none);
   EXPECT_EQ(error(ok, "26 jaw 0.5\n27  nosuchmuscle 1\n", ""), "a.tsv:2:5: unknown muscle 'nosuchmuscle'");
   EXPECT_EQ(error(ok, "99 jaw 0.5\n", ""), "a.tsv:1:1: AU 99 is outside 1..64");
   EXPECT_EQ(error(ok, "26 jaw 1.5\n", ""), "a.tsv:1:8: weight 1.5 is outside 0..1");

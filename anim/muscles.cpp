@@ -398,6 +398,16 @@ MuscleComponent build_component(const Def& d, ForceType type) {
     case ForceType::PointRepulsion: point_field(d, type, mask, c); break;
     case ForceType::Rotation: rotation_field(d, mask.split, c); break;
   }
+  // A field that reaches no skin vertex would move nothing, silently: a point placed off the skin
+  // or a zone too narrow, and a muscle the AU table drives in vain.
+  if (c.nodes.empty()) {
+    const char* at = type == ForceType::Linear || type == ForceType::Sheet ? "insertion"
+                     : type != ForceType::Rotation                        ? "center"
+                     : d.has("lid")                                       ? "lid"
+                                                                          : "zone_center";
+    d.fail(at, "this field reaches no skin vertex" + std::string(d.side.empty() ? "" : " on side " + d.side) +
+                   ", so it would move nothing: move its points onto the skin or widen its zone");
+  }
   return c;
 }
 
