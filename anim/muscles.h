@@ -98,7 +98,7 @@ struct MuscleFiles {
 MuscleFiles default_muscle_files();
 
 // Throws InputError(file, line, what) for malformed lines, unknown landmarks, loops, muscles,
-// types or keys, and impossible values.
+// types or keys, impossible values, and a component whose field reaches no skin vertex.
 MuscleSystem load_muscle_system(const surface::HeadModel& head, const MuscleFiles& files = default_muscle_files());
 MuscleSystem parse_muscle_system(const surface::HeadModel& head, const std::string& muscles_text,
                                  const std::string& au_text, const std::string& links_text,
